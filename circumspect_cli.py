@@ -1,0 +1,49 @@
+"""The ``circumspect`` command: one entry point, subcommands contributed by each package.
+
+Each package that has a ``cli`` module exposes ``register(subparsers)``, which
+adds its subcommands and sets ``func`` on each; ``func(args)`` returns the exit
+status.  Exit statuses across the suite: 0 success or valid, 1 a failure or
+mismatch found, 2 unusable input or a usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+_PACKAGES = ("predicates", "triangulate", "verify", "fuzz")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the top-level parser with every package's subcommands registered."""
+    parser = argparse.ArgumentParser(
+        prog="circumspect",
+        description="Exact predicates, exact Delaunay triangulators, an exact verifier and fuzzers.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for package in _PACKAGES:
+        try:
+            module = importlib.import_module(f"{package}.cli")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{package}.cli":
+                raise
+            continue
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return (and, as a script, exit with) its status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:   # argparse exits 2 on usage errors, 0 on --help
+        return int(exc.code or 0)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""fuzz: see ARCHITECTURE.md (work in progress)."""

@@ -1,0 +1,565 @@
+"""Adaptive-precision predicates: exact signs for every finite double.
+
+Each predicate runs Shewchuk's stages in turn and stops at the first one whose
+error bound proves the sign:
+
+``A``      the float determinant against ``bound_A * permanent`` (plus an
+           underflow guard, see ``bounds``);
+``B``      the exact determinant of the *rounded* coordinate differences, as
+           an expansion, estimated and checked against ``bound_B``; exact
+           outright when every difference was computed without error;
+``C``      stage B's estimate corrected by the first-order terms in the
+           differences' rounding errors (their *tails*), checked against
+           ``bound_C`` (orient2d, orient3d, incircle);
+``D``      the exact determinant as an expansion, from the exact differences;
+``exact``  gmpy2 integers, taken straight after stage A when the inputs lie
+           outside the range in which the float stages cannot overflow or
+           underflow (``bounds.*_RANGE``).
+
+Every public predicate returns a float whose *sign is exact* and which is
+zero exactly when the determinant is zero; its magnitude approximates the
+determinant (clamped to the finite range when the determinant is not
+representable).  The ``*_stage`` twins return ``(value, stage_name)``.
+
+Arguments: plain numbers (6, 8, 12 or 15 of them).  A wrong count, a
+non-numeric or non-finite value, or an integer no double equals raises
+``ValueError`` naming the argument.  The fast path accepts anything the float
+filter can decide on; everything else is validated before it is used.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from . import exact as _exact
+from ._validate import check_scalars
+from .bounds import (
+    INCIRCLE_A, INCIRCLE_B, INCIRCLE_C, INCIRCLE_RANGE,
+    INSPHERE_A, INSPHERE_B, INSPHERE_RANGE,
+    ORIENT2D_A, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
+    ORIENT3D_A, ORIENT3D_B, ORIENT3D_C, ORIENT3D_RANGE,
+    RESULT_ERRBOUND, UNDERFLOW_GUARD,
+)
+from .expansion import Expansion, expansion_sum, two_diff, two_product, two_two_diff
+
+__all__ = ["orient2d", "incircle", "orient3d", "insphere",
+           "orient2d_stage", "incircle_stage", "orient3d_stage", "insphere_stage",
+           "stage_counts", "reset_stage_counts", "STAGES"]
+
+STAGES = ("A", "B", "C", "D", "exact")
+
+# Decisions taken after the float filter, per predicate and stage.  The filter
+# itself is not counted on the scalar fast path (a counter there would cost a
+# measurable share of its time); the *_stage functions count it.
+_COUNTS = {name: dict.fromkeys(STAGES, 0) for name in ("orient2d", "incircle", "orient3d", "insphere")}
+_MISSING = None   # default for absent arguments: makes the fast path fail into validation
+
+
+def stage_counts() -> dict[str, dict[str, int]]:
+    """Return a copy of the per-stage decision counts of the scalar predicates.
+
+    Stage ``A`` counts only decisions made through the ``*_stage`` functions;
+    the plain predicates' float-filter hits are not counted (speed).
+    """
+    return {name: dict(counts) for name, counts in _COUNTS.items()}
+
+
+def reset_stage_counts() -> None:
+    """Set every scalar stage count back to zero."""
+    for counts in _COUNTS.values():
+        for stage in counts:
+            counts[stage] = 0
+
+
+def _in_range(values, stage_range) -> bool:
+    """True when every nonzero |value| lies in [2**low, 2**high)."""
+    low, high = stage_range
+    smallest = 2.0 ** low
+    largest = 2.0 ** high
+    for v in values:
+        if v:
+            m = abs(v)
+            if m < smallest or m >= largest:
+                return False
+    return True
+
+
+def _float_of(det_and_shift) -> float:
+    """``D / 2**s`` as a float with the exact sign, clamped into the finite range."""
+    d, s = det_and_shift
+    if d == 0:
+        return 0.0
+    negative = d < 0
+    d = -d if negative else d
+    drop = max(0, int(d.bit_length()) - 64)
+    mantissa = float(int(d >> drop))
+    exponent = drop - s
+    try:
+        value = mantissa * 2.0 ** exponent if -1000 < exponent < 1000 else _ldexp(mantissa, exponent)
+    except OverflowError:
+        value = sys.float_info.max
+    if value == 0.0:
+        value = 5e-324
+    elif value == float("inf"):
+        value = sys.float_info.max
+    return -value if negative else value
+
+
+def _ldexp(mantissa: float, exponent: int) -> float:
+    import math
+    return math.ldexp(mantissa, exponent)
+
+
+def _exact_stage(name, values):
+    det = getattr(_exact, f"{name}_det")(*values)
+    _COUNTS[name]["exact"] += 1
+    return _float_of(det), "exact"
+
+
+# --------------------------------------------------------------------------- orient2d
+
+def orient2d(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy=_MISSING, *extra):
+    """Orientation of the triangle (a, b, c): positive iff counterclockwise.
+
+    Returns a float approximating twice the signed area, with the exact sign,
+    zero exactly when a, b, c are collinear.  Raises ``ValueError`` on a wrong
+    argument count, a non-numeric value, NaN or infinity.
+    """
+    try:
+        detleft = (ax - cx) * (by - cy)
+        detright = (ay - cy) * (bx - cx)
+        det = detleft - detright
+        errbound = ORIENT2D_A * (abs(detleft) + abs(detright)) + UNDERFLOW_GUARD
+        if (det > errbound or -det > errbound) and not extra:
+            return det
+    except TypeError:
+        pass
+    return _orient2d_slow((ax, ay, bx, by, cx, cy) + extra)[0]
+
+
+def orient2d_stage(*args):
+    """Like :func:`orient2d` but return ``(value, stage)``, the stage that decided."""
+    values = check_scalars("orient2d", args)
+    ax, ay, bx, by, cx, cy = values
+    detleft = (ax - cx) * (by - cy)
+    detright = (ay - cy) * (bx - cx)
+    det = detleft - detright
+    errbound = ORIENT2D_A * (abs(detleft) + abs(detright)) + UNDERFLOW_GUARD
+    if det > errbound or -det > errbound:
+        _COUNTS["orient2d"]["A"] += 1
+        return det, "A"
+    return _orient2d_slow(values)
+
+
+def _orient2d_slow(args):
+    values = check_scalars("orient2d", args)
+    if not _in_range(values, ORIENT2D_RANGE):
+        return _exact_stage("orient2d", values)
+    counts = _COUNTS["orient2d"]
+    ax, ay, bx, by, cx, cy = values
+    acx, acxtail = two_diff(ax, cx)
+    bcx, bcxtail = two_diff(bx, cx)
+    acy, acytail = two_diff(ay, cy)
+    bcy, bcytail = two_diff(by, cy)
+
+    dl, dl_tail = two_product(acx, bcy)
+    dr, dr_tail = two_product(acy, bcx)
+    detsum = abs(dl) + abs(dr)
+    b = two_two_diff(dl, dl_tail, dr, dr_tail)
+    det = b[0] + b[1] + b[2] + b[3]
+    errbound = ORIENT2D_B * detsum
+    if det >= errbound or -det >= errbound:
+        counts["B"] += 1
+        return det, "B"
+    if not (acxtail or bcxtail or acytail or bcytail):
+        counts["B"] += 1
+        return _largest(b), "B"
+
+    errbound = ORIENT2D_C * detsum + RESULT_ERRBOUND * abs(det)
+    det += (acx * bcytail + bcy * acxtail) - (acy * bcxtail + bcx * acytail)
+    if det >= errbound or -det >= errbound:
+        counts["C"] += 1
+        return det, "C"
+
+    # Stage D: add the three remaining groups of tail products exactly.
+    s1, s0 = two_product(acxtail, bcy)
+    t1, t0 = two_product(acytail, bcx)
+    total = expansion_sum(b, two_two_diff(s1, s0, t1, t0))
+    s1, s0 = two_product(acx, bcytail)
+    t1, t0 = two_product(acy, bcxtail)
+    total = expansion_sum(total, two_two_diff(s1, s0, t1, t0))
+    s1, s0 = two_product(acxtail, bcytail)
+    t1, t0 = two_product(acytail, bcxtail)
+    total = expansion_sum(total, two_two_diff(s1, s0, t1, t0))
+    counts["D"] += 1
+    return total[-1], "D"
+
+
+def _largest(components) -> float:
+    for c in reversed(components):
+        if c:
+            return c
+    return 0.0
+
+
+# --------------------------------------------------------------------------- incircle
+
+def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy=_MISSING,
+             dx=_MISSING, dy=_MISSING, *extra):
+    """In-circle test: positive iff d lies inside the circle through a, b, c
+    (taken counterclockwise), negative iff outside, zero iff on it.
+
+    Returns a float approximating the determinant with the exact sign.
+    Raises ``ValueError`` on a wrong argument count, a non-numeric value, NaN
+    or infinity.
+    """
+    try:
+        adx = ax - dx
+        bdx = bx - dx
+        cdx = cx - dx
+        ady = ay - dy
+        bdy = by - dy
+        cdy = cy - dy
+        bdxcdy = bdx * cdy
+        cdxbdy = cdx * bdy
+        alift = adx * adx + ady * ady
+        cdxady = cdx * ady
+        adxcdy = adx * cdy
+        blift = bdx * bdx + bdy * bdy
+        adxbdy = adx * bdy
+        bdxady = bdx * ady
+        clift = cdx * cdx + cdy * cdy
+        det = (alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady))
+        p_bc = abs(bdxcdy) + abs(cdxbdy)
+        p_ca = abs(cdxady) + abs(adxcdy)
+        p_ab = abs(adxbdy) + abs(bdxady)
+        errbound = (INCIRCLE_A * (p_bc * alift + p_ca * blift + p_ab * clift)
+                    + UNDERFLOW_GUARD * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+        if (det > errbound or -det > errbound) and not extra:
+            return det
+    except TypeError:
+        pass
+    return _incircle_slow((ax, ay, bx, by, cx, cy, dx, dy) + extra)[0]
+
+
+def incircle_stage(*args):
+    """Like :func:`incircle` but return ``(value, stage)``, the stage that decided."""
+    values = check_scalars("incircle", args)
+    value, stage = _incircle_filter(values)
+    if stage:
+        _COUNTS["incircle"]["A"] += 1
+        return value, stage
+    return _incircle_slow(values)
+
+
+def _incircle_filter(values):
+    ax, ay, bx, by, cx, cy, dx, dy = values
+    adx, bdx, cdx = ax - dx, bx - dx, cx - dx
+    ady, bdy, cdy = ay - dy, by - dy, cy - dy
+    bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
+    cdxady, adxcdy = cdx * ady, adx * cdy
+    adxbdy, bdxady = adx * bdy, bdx * ady
+    alift = adx * adx + ady * ady
+    blift = bdx * bdx + bdy * bdy
+    clift = cdx * cdx + cdy * cdy
+    det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
+    p_bc = abs(bdxcdy) + abs(cdxbdy)
+    p_ca = abs(cdxady) + abs(adxcdy)
+    p_ab = abs(adxbdy) + abs(bdxady)
+    errbound = (INCIRCLE_A * (p_bc * alift + p_ca * blift + p_ab * clift)
+                + UNDERFLOW_GUARD * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+    if det > errbound or -det > errbound:
+        return det, "A"
+    return det, None
+
+
+def _incircle_slow(args):
+    values = check_scalars("incircle", args)
+    if not _in_range(values, INCIRCLE_RANGE):
+        return _exact_stage("incircle", values)
+    counts = _COUNTS["incircle"]
+    ax, ay, bx, by, cx, cy, dx, dy = values
+    adx, adxtail = two_diff(ax, dx)
+    bdx, bdxtail = two_diff(bx, dx)
+    cdx, cdxtail = two_diff(cx, dx)
+    ady, adytail = two_diff(ay, dy)
+    bdy, bdytail = two_diff(by, dy)
+    cdy, cdytail = two_diff(cy, dy)
+
+    # Stage B: exact determinant of the rounded differences.
+    ex, ey = Expansion([adx]), Expansion([ady])
+    fx, fy = Expansion([bdx]), Expansion([bdy])
+    gx, gy = Expansion([cdx]), Expansion([cdy])
+    bc = fx * gy - gx * fy
+    ca = gx * ey - ex * gy
+    ab = ex * fy - fx * ey
+    stage_b = ((ex * ex + ey * ey) * bc + (fx * fx + fy * fy) * ca) + (gx * gx + gy * gy) * ab
+    det = stage_b.estimate()
+    alift = adx * adx + ady * ady
+    blift = bdx * bdx + bdy * bdy
+    clift = cdx * cdx + cdy * cdy
+    permanent = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift
+                 + (abs(cdx * ady) + abs(adx * cdy)) * blift
+                 + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+    errbound = INCIRCLE_B * permanent
+    if det >= errbound or -det >= errbound:
+        counts["B"] += 1
+        return det, "B"
+    if not (adxtail or bdxtail or cdxtail or adytail or bdytail or cdytail):
+        counts["B"] += 1
+        return stage_b.largest(), "B"
+
+    # Stage C: first-order corrections in the tails.
+    errbound = INCIRCLE_C * permanent + RESULT_ERRBOUND * abs(det)
+    det += (((adx * adx + ady * ady) * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
+             + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
+            + ((bdx * bdx + bdy * bdy) * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
+               + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
+            + ((cdx * cdx + cdy * cdy) * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
+               + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx)))
+    if det >= errbound or -det >= errbound:
+        counts["C"] += 1
+        return det, "C"
+
+    # Stage D: the exact determinant from the exact differences.
+    ex, ey = Expansion([adxtail, adx]), Expansion([adytail, ady])
+    fx, fy = Expansion([bdxtail, bdx]), Expansion([bdytail, bdy])
+    gx, gy = Expansion([cdxtail, cdx]), Expansion([cdytail, cdy])
+    bc = fx * gy - gx * fy
+    ca = gx * ey - ex * gy
+    ab = ex * fy - fx * ey
+    total = ((ex * ex + ey * ey) * bc + (fx * fx + fy * fy) * ca) + (gx * gx + gy * gy) * ab
+    counts["D"] += 1
+    return total.largest(), "D"
+
+
+# --------------------------------------------------------------------------- orient3d
+
+def orient3d(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz=_MISSING,
+             cx=_MISSING, cy=_MISSING, cz=_MISSING, dx=_MISSING, dy=_MISSING, dz=_MISSING, *extra):
+    """Orientation of d against the plane through a, b, c: positive iff d lies
+    below it, a, b, c appearing counterclockwise seen from above; zero iff the
+    four points are coplanar.
+
+    Returns a float approximating six times the signed volume, with the exact
+    sign.  Raises ``ValueError`` on a wrong argument count, a non-numeric
+    value, NaN or infinity.
+    """
+    try:
+        adx = ax - dx
+        bdx = bx - dx
+        cdx = cx - dx
+        ady = ay - dy
+        bdy = by - dy
+        cdy = cy - dy
+        adz = az - dz
+        bdz = bz - dz
+        cdz = cz - dz
+        bdxcdy = bdx * cdy
+        cdxbdy = cdx * bdy
+        cdxady = cdx * ady
+        adxcdy = adx * cdy
+        adxbdy = adx * bdy
+        bdxady = bdx * ady
+        det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady)
+        za, zb, zc = abs(adz), abs(bdz), abs(cdz)
+        errbound = (ORIENT3D_A * ((abs(bdxcdy) + abs(cdxbdy)) * za + (abs(cdxady) + abs(adxcdy)) * zb
+                                  + (abs(adxbdy) + abs(bdxady)) * zc)
+                    + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
+        if (det > errbound or -det > errbound) and not extra:
+            return det
+    except TypeError:
+        pass
+    return _orient3d_slow((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra)[0]
+
+
+def orient3d_stage(*args):
+    """Like :func:`orient3d` but return ``(value, stage)``, the stage that decided."""
+    values = check_scalars("orient3d", args)
+    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz = values
+    adx, bdx, cdx = ax - dx, bx - dx, cx - dx
+    ady, bdy, cdy = ay - dy, by - dy, cy - dy
+    adz, bdz, cdz = az - dz, bz - dz, cz - dz
+    bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
+    cdxady, adxcdy = cdx * ady, adx * cdy
+    adxbdy, bdxady = adx * bdy, bdx * ady
+    det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady)
+    za, zb, zc = abs(adz), abs(bdz), abs(cdz)
+    errbound = (ORIENT3D_A * ((abs(bdxcdy) + abs(cdxbdy)) * za + (abs(cdxady) + abs(adxcdy)) * zb
+                              + (abs(adxbdy) + abs(bdxady)) * zc)
+                + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
+    if det > errbound or -det > errbound:
+        _COUNTS["orient3d"]["A"] += 1
+        return det, "A"
+    return _orient3d_slow(values)
+
+
+def _orient3d_slow(args):
+    values = check_scalars("orient3d", args)
+    if not _in_range(values, ORIENT3D_RANGE):
+        return _exact_stage("orient3d", values)
+    counts = _COUNTS["orient3d"]
+    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz = values
+    adx, adxtail = two_diff(ax, dx)
+    bdx, bdxtail = two_diff(bx, dx)
+    cdx, cdxtail = two_diff(cx, dx)
+    ady, adytail = two_diff(ay, dy)
+    bdy, bdytail = two_diff(by, dy)
+    cdy, cdytail = two_diff(cy, dy)
+    adz, adztail = two_diff(az, dz)
+    bdz, bdztail = two_diff(bz, dz)
+    cdz, cdztail = two_diff(cz, dz)
+
+    ex, ey = Expansion([adx]), Expansion([ady])
+    fx, fy = Expansion([bdx]), Expansion([bdy])
+    gx, gy = Expansion([cdx]), Expansion([cdy])
+    stage_b = ((fx * gy - gx * fy) * adz + (gx * ey - ex * gy) * bdz) + (ex * fy - fx * ey) * cdz
+    det = stage_b.estimate()
+    permanent = ((abs(bdx * cdy) + abs(cdx * bdy)) * abs(adz)
+                 + (abs(cdx * ady) + abs(adx * cdy)) * abs(bdz)
+                 + (abs(adx * bdy) + abs(bdx * ady)) * abs(cdz))
+    errbound = ORIENT3D_B * permanent
+    if det >= errbound or -det >= errbound:
+        counts["B"] += 1
+        return det, "B"
+    if not (adxtail or bdxtail or cdxtail or adytail or bdytail or cdytail
+            or adztail or bdztail or cdztail):
+        counts["B"] += 1
+        return stage_b.largest(), "B"
+
+    errbound = ORIENT3D_C * permanent + RESULT_ERRBOUND * abs(det)
+    det += ((adz * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
+             + adztail * (bdx * cdy - bdy * cdx))
+            + (bdz * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
+               + bdztail * (cdx * ady - cdy * adx))
+            + (cdz * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
+               + cdztail * (adx * bdy - ady * bdx)))
+    if det >= errbound or -det >= errbound:
+        counts["C"] += 1
+        return det, "C"
+
+    ex, ey = Expansion([adxtail, adx]), Expansion([adytail, ady])
+    fx, fy = Expansion([bdxtail, bdx]), Expansion([bdytail, bdy])
+    gx, gy = Expansion([cdxtail, cdx]), Expansion([cdytail, cdy])
+    ez, fz, gz = Expansion([adztail, adz]), Expansion([bdztail, bdz]), Expansion([cdztail, cdz])
+    total = ((fx * gy - gx * fy) * ez + (gx * ey - ex * gy) * fz) + (ex * fy - fx * ey) * gz
+    counts["D"] += 1
+    return total.largest(), "D"
+
+
+# --------------------------------------------------------------------------- insphere
+
+def _insphere_formula(aex, aey, aez, bex, bey, bez, cex, cey, cez, dex, dey, dez):
+    """The insphere determinant in the differences to e, for floats or expansions."""
+    ab = aex * bey - bex * aey
+    bc = bex * cey - cex * bey
+    cd = cex * dey - dex * cey
+    da = dex * aey - aex * dey
+    ac = aex * cey - cex * aey
+    bd = bex * dey - dex * bey
+    abc = aez * bc - bez * ac + cez * ab
+    bcd = bez * cd - cez * bd + dez * bc
+    cda = cez * da + dez * ac + aez * cd
+    dab = dez * ab + aez * bd + bez * da
+    alift = aex * aex + aey * aey + aez * aez
+    blift = bex * bex + bey * bey + bez * bez
+    clift = cex * cex + cey * cey + cez * cez
+    dlift = dex * dex + dey * dey + dez * dez
+    return (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
+
+
+def _insphere_filter(values):
+    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez = values
+    aex, aey, aez = ax - ex, ay - ey, az - ez
+    bex, bey, bez = bx - ex, by - ey, bz - ez
+    cex, cey, cez = cx - ex, cy - ey, cz - ez
+    dex, dey, dez = dx - ex, dy - ey, dz - ez
+    aexbey, bexaey = aex * bey, bex * aey
+    bexcey, cexbey = bex * cey, cex * bey
+    cexdey, dexcey = cex * dey, dex * cey
+    dexaey, aexdey = dex * aey, aex * dey
+    aexcey, cexaey = aex * cey, cex * aey
+    bexdey, dexbey = bex * dey, dex * bey
+    ab, bc, cd = aexbey - bexaey, bexcey - cexbey, cexdey - dexcey
+    da, ac, bd = dexaey - aexdey, aexcey - cexaey, bexdey - dexbey
+    abc = aez * bc - bez * ac + cez * ab
+    bcd = bez * cd - cez * bd + dez * bc
+    cda = cez * da + dez * ac + aez * cd
+    dab = dez * ab + aez * bd + bez * da
+    alift = aex * aex + aey * aey + aez * aez
+    blift = bex * bex + bey * bey + bez * bez
+    clift = cex * cex + cey * cey + cez * cez
+    dlift = dex * dex + dey * dey + dez * dez
+    det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
+
+    za, zb, zc, zd = abs(aez), abs(bez), abs(cez), abs(dez)
+    p_ab, p_bc, p_cd = abs(aexbey) + abs(bexaey), abs(bexcey) + abs(cexbey), abs(cexdey) + abs(dexcey)
+    p_da, p_ac, p_bd = abs(dexaey) + abs(aexdey), abs(aexcey) + abs(cexaey), abs(bexdey) + abs(dexbey)
+    p_abc = za * p_bc + zb * p_ac + zc * p_ab
+    p_bcd = zb * p_cd + zc * p_bd + zd * p_bc
+    p_cda = zc * p_da + zd * p_ac + za * p_cd
+    p_dab = zd * p_ab + za * p_bd + zb * p_da
+    permanent = (dlift * p_abc + clift * p_dab) + (blift * p_cda + alift * p_bcd)
+    lifts = alift + blift + clift + dlift
+    # Underflow cofactors: 2x2 products are multiplied by |z| and a lift, the
+    # z-products by a lift, the lift products by a 3x3 minor, the last ones by 1.
+    guard = UNDERFLOW_GUARD * ((za + zb + zc + zd) * lifts + lifts
+                               + p_abc + p_bcd + p_cda + p_dab + 1.0)
+    errbound = INSPHERE_A * permanent + guard
+    if det > errbound or -det > errbound:
+        return det, "A", permanent
+    return det, None, permanent
+
+
+def insphere(*args):
+    """In-sphere test: positive iff e lies inside the sphere through a, b, c, d
+    when orient3d(a, b, c, d) > 0; zero iff the five points are cospherical.
+
+    Fifteen coordinates (ax, ay, az, ..., ex, ey, ez).  Returns a float
+    approximating the determinant with the exact sign.  Raises ``ValueError`` on
+    a wrong argument count, a non-numeric value, NaN or infinity.
+    """
+    if len(args) == 15:
+        try:
+            det, stage, _ = _insphere_filter(args)
+            if stage:
+                return det
+        except TypeError:
+            pass
+    return _insphere_slow(args)[0]
+
+
+def insphere_stage(*args):
+    """Like :func:`insphere` but return ``(value, stage)``, the stage that decided."""
+    values = check_scalars("insphere", args)
+    det, stage, _ = _insphere_filter(values)
+    if stage:
+        _COUNTS["insphere"]["A"] += 1
+        return det, stage
+    return _insphere_slow(values)
+
+
+def _insphere_slow(args):
+    values = check_scalars("insphere", args)
+    if not _in_range(values, INSPHERE_RANGE):
+        return _exact_stage("insphere", values)
+    counts = _COUNTS["insphere"]
+    _, _, permanent = _insphere_filter(values)
+    ex, ey, ez = values[12:15]
+    heads, tails = [], []
+    for i in range(12):
+        head, tail = two_diff(values[i], (ex, ey, ez)[i % 3])
+        heads.append(head)
+        tails.append(tail)
+    stage_b = _insphere_formula(*[Expansion([h]) for h in heads])
+    det = stage_b.estimate()
+    errbound = INSPHERE_B * permanent
+    if det >= errbound or -det >= errbound:
+        counts["B"] += 1
+        return det, "B"
+    if not any(tails):
+        counts["B"] += 1
+        return stage_b.largest(), "B"
+    total = _insphere_formula(*[Expansion([t, h]) for h, t in zip(heads, tails)])
+    counts["D"] += 1
+    return total.largest(), "D"

@@ -1,0 +1,452 @@
+"""Exact signs of the predicates over whole numpy arrays of points.
+
+``orient2d_signs(a, b, c)`` and friends take one array per point, shape (N, 2)
+or (N, 3), row i of each forming the i-th query, and return an int8 array of
+-1, 0, +1: the exact sign, in the conventions of the scalar predicates.
+
+Stages (each vectorized; no Python loop per element):
+
+``A``      the float filter of the scalar predicates, run over chunks of rows
+           so that temporaries stay in cache and peak memory stays bounded;
+``B``      (orient2d) exact products of the rounded differences, exact when
+           those differences were, in float expansion arithmetic;
+``exact``  the determinant of the rows the earlier stages left undecided, on
+           integers: each double is ``m * 2**e`` with an integer m, every row
+           is brought to its own smallest exponent and evaluated with Python
+           integers held in numpy object arrays.  Exact for every finite
+           double, subnormals and near-overflow values included.
+
+Non-finite entries make the filter defer, and every deferred row is checked,
+so a NaN or an infinity raises ``ValueError`` naming the argument and the row
+without costing the fast path anything.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import as_coordinate_array, first_nonfinite_row
+from .bounds import (
+    INCIRCLE_A, INSPHERE_A, ORIENT2D_A, ORIENT2D_B, ORIENT3D_A, SPLITTER, UNDERFLOW_GUARD,
+    ORIENT2D_RANGE,
+)
+from . import exact as _exact_formulas
+
+__all__ = ["orient2d_signs", "incircle_signs", "orient3d_signs", "insphere_signs", "StageStats",
+           "CHUNK_ROWS"]
+
+CHUNK_ROWS = 1 << 13   # rows per filter chunk: temporaries of 64 KiB each fit in L2
+
+
+class StageStats:
+    """Counts of decisions per stage, accumulated over the calls it is passed to.
+
+    ``counts`` maps a stage name (``"A"``, ``"B"``, ``"exact"``) to the number
+    of queries it decided; ``total`` is their sum.
+    """
+
+    def __init__(self):
+        self.counts = {"A": 0, "B": 0, "exact": 0}
+
+    def add(self, stage: str, n: int) -> None:
+        """Record ``n`` decisions taken by ``stage``."""
+        self.counts[stage] = self.counts.get(stage, 0) + int(n)
+
+    @property
+    def total(self) -> int:
+        return sum(self.counts.values())
+
+    def __repr__(self) -> str:
+        return f"StageStats({self.counts})"
+
+
+def _prepare(function, names, arrays, dim):
+    coords = [as_coordinate_array(n, x, dim, function=function) for n, x in zip(names, arrays)]
+    n = coords[0].shape[0]
+    for name, arr in zip(names[1:], coords[1:]):
+        if arr.shape[0] != n:
+            raise ValueError(f"{function}(): argument {name} has {arr.shape[0]} rows but "
+                             f"{names[0]} has {n}; every argument needs one row per query")
+    return coords, n
+
+
+def _check_finite(function, names, coords, rows):
+    """Raise ValueError for the first non-finite entry among ``rows`` (indices)."""
+    for name, arr in zip(names, coords):
+        bad = first_nonfinite_row(arr[rows])
+        if bad is not None:
+            row = int(rows[bad])
+            raise ValueError(f"{function}(): argument {name}, row {row}: {arr[row].tolist()} "
+                             f"is not finite")
+
+
+# --------------------------------------------------------------------------- exact stage
+
+def _scaled_object_ints(block):
+    """Return an object array of Python ints and per-row shifts for float64 ``block`` (M, k).
+
+    Row i of the result times ``2**shift[i]`` equals row i of ``block`` exactly.
+    """
+    mantissa, exponent = np.frexp(block)
+    ints = (mantissa * 9007199254740992.0).astype(np.int64)          # exact: |m| < 1, 53 bits
+    exponent = exponent.astype(np.int64) - 53
+    nonzero = ints != 0
+    row_min = np.where(nonzero, exponent, np.iinfo(np.int64).max).min(axis=1)
+    row_min = np.where(row_min == np.iinfo(np.int64).max, 0, row_min)
+    shift = np.where(nonzero, exponent - row_min[:, None], 0)
+    return np.left_shift(ints.astype(object), shift), row_min
+
+
+def _exact_signs(formula, columns_block):
+    """Exact signs of ``formula`` on the rows of ``columns_block`` (M, k) float64."""
+    if columns_block.shape[0] == 0:
+        return np.zeros(0, dtype=np.int8)
+    ints, _ = _scaled_object_ints(columns_block)
+    det = formula(*[ints[:, j] for j in range(ints.shape[1])])
+    det = np.asarray(det, dtype=object)
+    return ((det > 0).astype(np.int8) - (det < 0).astype(np.int8))
+
+
+# --------------------------------------------------------------------------- orient2d
+
+def _orient2d_filter(a, b, c, out):
+    """Run the float filter over all rows; return the indices it left undecided."""
+    n = a.shape[0]
+    undecided = []
+    size = min(CHUNK_ROWS, max(n, 1))
+    acx = np.empty(size)
+    bcx = np.empty(size)
+    acy = np.empty(size)
+    bcy = np.empty(size)
+    with np.errstate(all="ignore"):
+        for start in range(0, n, CHUNK_ROWS):
+            stop = min(start + CHUNK_ROWS, n)
+            m = stop - start
+            x1, y1, x2, y2, x3, y3 = acx[:m], bcx[:m], acy[:m], bcy[:m], None, None
+            cx = c[start:stop, 0]
+            cy = c[start:stop, 1]
+            np.subtract(a[start:stop, 0], cx, out=x1)
+            np.subtract(b[start:stop, 1], cy, out=y2)      # bcy
+            np.subtract(a[start:stop, 1], cy, out=x2)      # acy
+            np.subtract(b[start:stop, 0], cx, out=y1)      # bcx
+            np.multiply(x1, y2, out=x1)                    # detleft
+            np.multiply(x2, y1, out=x2)                    # detright
+            np.subtract(x1, x2, out=y2)                    # det
+            np.abs(x1, out=x1)
+            np.abs(x2, out=x2)
+            np.add(x1, x2, out=x1)
+            np.multiply(x1, ORIENT2D_A, out=x1)
+            np.add(x1, UNDERFLOW_GUARD, out=x1)            # errbound
+            np.sign(y2, out=y1)
+            out[start:stop] = y1
+            np.abs(y2, out=y2)
+            undecided_mask = np.less_equal(y2, x1, out=np.empty(m, dtype=bool))
+            # NaN compares False above: catch it explicitly so it is validated.
+            undecided_mask |= np.isnan(y2)
+            if undecided_mask.any():
+                undecided.append(np.flatnonzero(undecided_mask) + start)
+    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+
+
+def _two_product(a, b):
+    x = a * b
+    c = SPLITTER * a
+    ahi = c - (c - a)
+    alo = a - ahi
+    c = SPLITTER * b
+    bhi = c - (c - b)
+    blo = b - bhi
+    err = x - ahi * bhi
+    err -= alo * bhi
+    err -= ahi * blo
+    return x, alo * blo - err
+
+
+def _two_diff(a, b):
+    x = a - b
+    bv = a - x
+    av = x + bv
+    return x, (a - av) + (bv - b)
+
+
+def _two_sum(a, b):
+    x = a + b
+    bv = x - a
+    av = x - bv
+    return x, (a - av) + (b - bv)
+
+
+def _orient2d_stage_b(a, b, c):
+    """Vectorized stage B on rows already known to be finite.
+
+    Returns ``(signs, decided)``: signs valid where ``decided`` is True.  Rows
+    outside the float stages' safe range are never marked decided.
+    """
+    low, high = ORIENT2D_RANGE
+    allc = np.concatenate([a, b, c], axis=1)
+    mags = np.abs(allc)
+    in_range = np.all((mags == 0) | ((mags >= 2.0 ** low) & (mags < 2.0 ** high)), axis=1)
+    ax, ay, bx, by, cx, cy = (allc[:, j] for j in range(6))
+    with np.errstate(all="ignore"):
+        acx, acxt = _two_diff(ax, cx)
+        bcx, bcxt = _two_diff(bx, cx)
+        acy, acyt = _two_diff(ay, cy)
+        bcy, bcyt = _two_diff(by, cy)
+        l1, l0 = _two_product(acx, bcy)
+        r1, r0 = _two_product(acy, bcx)
+        # (l1 + l0) - (r1 + r0) as four nonoverlapping components, smallest first
+        i, x0 = _two_diff(l0, r0)
+        j, mid = _two_sum(l1, i)
+        i, x1 = _two_diff(mid, r1)
+        x3, x2 = _two_sum(j, i)
+        det = x0 + x1 + x2 + x3
+        errbound = ORIENT2D_B * (np.abs(l1) + np.abs(r1))
+        confident = np.abs(det) >= errbound
+        exact_diffs = (acxt == 0) & (bcxt == 0) & (acyt == 0) & (bcyt == 0)
+        # With exact differences the expansion is the determinant: its sign is
+        # that of its largest nonzero component.
+        top = np.where(x3 != 0, x3, np.where(x2 != 0, x2, np.where(x1 != 0, x1, x0)))
+    signs = np.where(confident, np.sign(det), np.sign(top)).astype(np.int8)
+    decided = in_range & (confident | exact_diffs)
+    return signs, decided
+
+
+def orient2d_signs(a, b, c, *, stats: StageStats | None = None) -> np.ndarray:
+    """Exact orient2d signs for rows of ``a``, ``b``, ``c`` (each shape (N, 2)).
+
+    Returns int8 of shape (N,): +1 where (a[i], b[i], c[i]) turn
+    counterclockwise, -1 clockwise, 0 collinear.  Raises ``ValueError`` when
+    shapes disagree, data are not numeric, or an entry is NaN or infinite
+    (naming the argument and row).  ``stats``, when given, accumulates how many
+    rows each stage decided.
+    """
+    names = ("a", "b", "c")
+    (a, b, c), n = _prepare("orient2d_signs", names, (a, b, c), 2)
+    out = np.empty(n, dtype=np.int8)
+    rows = _orient2d_filter(a, b, c, out)
+    if stats is not None:
+        stats.add("A", n - rows.size)
+    if rows.size:
+        _check_finite("orient2d_signs", names, (a, b, c), rows)
+        sa, sb, sc = a[rows], b[rows], c[rows]
+        signs, decided = _orient2d_stage_b(sa, sb, sc)
+        out[rows[decided]] = signs[decided]
+        rest = ~decided
+        block = np.concatenate([sa[rest], sb[rest], sc[rest]], axis=1)
+        out[rows[rest]] = _exact_signs(_exact_formulas._orient2d, block)
+        if stats is not None:
+            stats.add("B", int(decided.sum()))
+            stats.add("exact", int(rest.sum()))
+    return out
+
+
+# --------------------------------------------------------------------------- incircle
+
+def _incircle_filter(a, b, c, d, out):
+    n = a.shape[0]
+    undecided = []
+    with np.errstate(all="ignore"):
+        for start in range(0, n, CHUNK_ROWS):
+            stop = min(start + CHUNK_ROWS, n)
+            dx = d[start:stop, 0]
+            dy = d[start:stop, 1]
+            adx = a[start:stop, 0] - dx
+            ady = a[start:stop, 1] - dy
+            bdx = b[start:stop, 0] - dx
+            bdy = b[start:stop, 1] - dy
+            cdx = c[start:stop, 0] - dx
+            cdy = c[start:stop, 1] - dy
+            bdxcdy = bdx * cdy
+            cdxbdy = cdx * bdy
+            cdxady = cdx * ady
+            adxcdy = adx * cdy
+            adxbdy = adx * bdy
+            bdxady = bdx * ady
+            alift = adx * adx
+            alift += ady * ady
+            blift = bdx * bdx
+            blift += bdy * bdy
+            clift = cdx * cdx
+            clift += cdy * cdy
+            det = alift * (bdxcdy - cdxbdy)
+            det += blift * (cdxady - adxcdy)
+            det += clift * (adxbdy - bdxady)
+            # permanents of the three minors, reusing the product buffers
+            np.abs(bdxcdy, out=bdxcdy)
+            bdxcdy += np.abs(cdxbdy, out=cdxbdy)
+            np.abs(cdxady, out=cdxady)
+            cdxady += np.abs(adxcdy, out=adxcdy)
+            np.abs(adxbdy, out=adxbdy)
+            adxbdy += np.abs(bdxady, out=bdxady)
+            guard = bdxcdy + cdxady
+            guard += adxbdy
+            guard += alift
+            guard += blift
+            guard += clift
+            guard += 1.0
+            guard *= UNDERFLOW_GUARD
+            bdxcdy *= alift
+            cdxady *= blift
+            adxbdy *= clift
+            bdxcdy += cdxady
+            bdxcdy += adxbdy
+            bdxcdy *= INCIRCLE_A
+            bdxcdy += guard
+            out[start:stop] = np.sign(det)
+            np.abs(det, out=det)
+            mask = det <= bdxcdy
+            mask |= np.isnan(det)
+            if mask.any():
+                undecided.append(np.flatnonzero(mask) + start)
+    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+
+
+def incircle_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray:
+    """Exact incircle signs for rows of ``a``, ``b``, ``c``, ``d`` (each (N, 2)).
+
+    +1 where d[i] lies inside the circle through a[i], b[i], c[i] (taken
+    counterclockwise), -1 outside, 0 on it.  Errors and ``stats`` as for
+    :func:`orient2d_signs`.
+    """
+    names = ("a", "b", "c", "d")
+    (a, b, c, d), n = _prepare("incircle_signs", names, (a, b, c, d), 2)
+    out = np.empty(n, dtype=np.int8)
+    rows = _incircle_filter(a, b, c, d, out)
+    if stats is not None:
+        stats.add("A", n - rows.size)
+    if rows.size:
+        _check_finite("incircle_signs", names, (a, b, c, d), rows)
+        block = np.concatenate([a[rows], b[rows], c[rows], d[rows]], axis=1)
+        out[rows] = _exact_signs(_exact_formulas._incircle, block)
+        if stats is not None:
+            stats.add("exact", rows.size)
+    return out
+
+
+# --------------------------------------------------------------------------- orient3d
+
+def _orient3d_filter(a, b, c, d, out):
+    n = a.shape[0]
+    undecided = []
+    with np.errstate(all="ignore"):
+        for start in range(0, n, CHUNK_ROWS):
+            stop = min(start + CHUNK_ROWS, n)
+            dd = d[start:stop]
+            ad = a[start:stop] - dd
+            bd = b[start:stop] - dd
+            cd = c[start:stop] - dd
+            adx, ady, adz = ad[:, 0], ad[:, 1], ad[:, 2]
+            bdx, bdy, bdz = bd[:, 0], bd[:, 1], bd[:, 2]
+            cdx, cdy, cdz = cd[:, 0], cd[:, 1], cd[:, 2]
+            bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
+            cdxady, adxcdy = cdx * ady, adx * cdy
+            adxbdy, bdxady = adx * bdy, bdx * ady
+            det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady)
+            za, zb, zc = np.abs(adz), np.abs(bdz), np.abs(cdz)
+            errbound = (ORIENT3D_A * ((np.abs(bdxcdy) + np.abs(cdxbdy)) * za
+                                      + (np.abs(cdxady) + np.abs(adxcdy)) * zb
+                                      + (np.abs(adxbdy) + np.abs(bdxady)) * zc)
+                        + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
+            out[start:stop] = np.sign(det)
+            mask = ~(np.abs(det) > errbound)
+            if mask.any():
+                undecided.append(np.flatnonzero(mask) + start)
+    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+
+
+def orient3d_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray:
+    """Exact orient3d signs for rows of ``a``, ``b``, ``c``, ``d`` (each (N, 3)).
+
+    +1 where d[i] lies below the plane through a[i], b[i], c[i] (which appear
+    counterclockwise seen from above), -1 above, 0 coplanar.  Errors and
+    ``stats`` as for :func:`orient2d_signs`.
+    """
+    names = ("a", "b", "c", "d")
+    (a, b, c, d), n = _prepare("orient3d_signs", names, (a, b, c, d), 3)
+    out = np.empty(n, dtype=np.int8)
+    rows = _orient3d_filter(a, b, c, d, out)
+    if stats is not None:
+        stats.add("A", n - rows.size)
+    if rows.size:
+        _check_finite("orient3d_signs", names, (a, b, c, d), rows)
+        block = np.concatenate([a[rows], b[rows], c[rows], d[rows]], axis=1)
+        out[rows] = _exact_signs(_exact_formulas._orient3d, block)
+        if stats is not None:
+            stats.add("exact", rows.size)
+    return out
+
+
+# --------------------------------------------------------------------------- insphere
+
+def _insphere_filter(a, b, c, d, e, out):
+    n = a.shape[0]
+    undecided = []
+    with np.errstate(all="ignore"):
+        for start in range(0, n, CHUNK_ROWS):
+            stop = min(start + CHUNK_ROWS, n)
+            ee = e[start:stop]
+            ae, be, ce, de = (p[start:stop] - ee for p in (a, b, c, d))
+            aex, aey, aez = ae[:, 0], ae[:, 1], ae[:, 2]
+            bex, bey, bez = be[:, 0], be[:, 1], be[:, 2]
+            cex, cey, cez = ce[:, 0], ce[:, 1], ce[:, 2]
+            dex, dey, dez = de[:, 0], de[:, 1], de[:, 2]
+            aexbey, bexaey = aex * bey, bex * aey
+            bexcey, cexbey = bex * cey, cex * bey
+            cexdey, dexcey = cex * dey, dex * cey
+            dexaey, aexdey = dex * aey, aex * dey
+            aexcey, cexaey = aex * cey, cex * aey
+            bexdey, dexbey = bex * dey, dex * bey
+            ab, bc, cd = aexbey - bexaey, bexcey - cexbey, cexdey - dexcey
+            da, ac, bd = dexaey - aexdey, aexcey - cexaey, bexdey - dexbey
+            abc = aez * bc - bez * ac + cez * ab
+            bcd = bez * cd - cez * bd + dez * bc
+            cda = cez * da + dez * ac + aez * cd
+            dab = dez * ab + aez * bd + bez * da
+            alift = aex * aex + aey * aey + aez * aez
+            blift = bex * bex + bey * bey + bez * bez
+            clift = cex * cex + cey * cey + cez * cez
+            dlift = dex * dex + dey * dey + dez * dez
+            det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
+            za, zb, zc, zd = np.abs(aez), np.abs(bez), np.abs(cez), np.abs(dez)
+            p_ab = np.abs(aexbey) + np.abs(bexaey)
+            p_bc = np.abs(bexcey) + np.abs(cexbey)
+            p_cd = np.abs(cexdey) + np.abs(dexcey)
+            p_da = np.abs(dexaey) + np.abs(aexdey)
+            p_ac = np.abs(aexcey) + np.abs(cexaey)
+            p_bd = np.abs(bexdey) + np.abs(dexbey)
+            p_abc = za * p_bc + zb * p_ac + zc * p_ab
+            p_bcd = zb * p_cd + zc * p_bd + zd * p_bc
+            p_cda = zc * p_da + zd * p_ac + za * p_cd
+            p_dab = zd * p_ab + za * p_bd + zb * p_da
+            permanent = (dlift * p_abc + clift * p_dab) + (blift * p_cda + alift * p_bcd)
+            lifts = alift + blift + clift + dlift
+            guard = UNDERFLOW_GUARD * ((za + zb + zc + zd) * lifts + lifts
+                                       + p_abc + p_bcd + p_cda + p_dab + 1.0)
+            errbound = INSPHERE_A * permanent + guard
+            out[start:stop] = np.sign(det)
+            mask = ~(np.abs(det) > errbound)
+            if mask.any():
+                undecided.append(np.flatnonzero(mask) + start)
+    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+
+
+def insphere_signs(a, b, c, d, e, *, stats: StageStats | None = None) -> np.ndarray:
+    """Exact insphere signs for rows of ``a`` .. ``e`` (each (N, 3)).
+
+    +1 where e[i] lies inside the sphere through a[i], b[i], c[i], d[i] when
+    orient3d of those is positive (outside when it is negative), 0 on it.
+    Errors and ``stats`` as for :func:`orient2d_signs`.
+    """
+    names = ("a", "b", "c", "d", "e")
+    (a, b, c, d, e), n = _prepare("insphere_signs", names, (a, b, c, d, e), 3)
+    out = np.empty(n, dtype=np.int8)
+    rows = _insphere_filter(a, b, c, d, e, out)
+    if stats is not None:
+        stats.add("A", n - rows.size)
+    if rows.size:
+        _check_finite("insphere_signs", names, (a, b, c, d, e), rows)
+        block = np.concatenate([a[rows], b[rows], c[rows], d[rows], e[rows]], axis=1)
+        out[rows] = _exact_signs(_exact_formulas._insphere, block)
+        if stats is not None:
+            stats.add("exact", rows.size)
+    return out

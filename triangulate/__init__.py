@@ -1,0 +1,1 @@
+"""triangulate: see ARCHITECTURE.md (work in progress)."""

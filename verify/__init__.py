@@ -1,0 +1,1 @@
+"""verify: see ARCHITECTURE.md (work in progress)."""
