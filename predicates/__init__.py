@@ -23,10 +23,12 @@ from .adaptive import (
 )
 from .vectorized import StageStats, incircle_signs, insphere_signs, orient2d_signs, orient3d_signs
 from . import exact, naive
+from ._validate import as_coordinate_array, first_nonfinite_row
 
 __all__ = [
     "orient2d", "incircle", "orient3d", "insphere",
     "orient2d_stage", "incircle_stage", "orient3d_stage", "insphere_stage",
     "orient2d_signs", "incircle_signs", "orient3d_signs", "insphere_signs",
     "StageStats", "STAGES", "stage_counts", "reset_stage_counts", "exact", "naive",
+    "as_coordinate_array", "first_nonfinite_row",
 ]
