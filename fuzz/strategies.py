@@ -1,0 +1,568 @@
+"""Adversarial inputs for triangulators and predicates: Hypothesis strategies and seeded generators.
+
+Every family is written once, against a small "source of randomness" interface,
+and is available two ways:
+
+- :func:`generate` (``family``, a ``numpy.random.Generator``) returns a float64
+  array of shape (n, 2); campaigns use it, one generator per case, so a case is
+  reproducible from ``(seed, case)`` alone.  Nothing here touches a global seed.
+- :func:`points` (``family``) returns a Hypothesis strategy of such arrays, for
+  users' own property tests; Hypothesis shrinks it through the underlying draws.
+
+Predicate inputs (argument tuples for orient2d, incircle, orient3d and insphere)
+come from :func:`generate_predicate_args` and :func:`predicate_args` likewise.
+
+All knobs are keyword-only and validated when the call is made, with an error
+that says how to fix the call.  Every coordinate produced is a finite double.
+
+Families (``FAMILIES``), each with its knobs (``family_knobs(name)``):
+
+``uniform``               uniform in [0, scale)^2.
+``clustered``             a few tight clusters (box of width ``spread``) in the unit square.
+``int-grid``              distinct points of a ``side`` x ``side`` integer grid (exact collinear/cocircular ties).
+``rotated-grid``          an integer grid rotated by ``angle`` and rounded to doubles.
+``tilted-grid``           an integer grid sheared by a tiny ``tilt``: rows nearly collinear.
+``ulp-grid``              Kettner et al.: points 0.5 + i*2^-53 (i, j < ``span``) against the far line y = x.
+``near-collinear``        points on a line, rounded, jittered by up to ``ulps`` ulps, plus ``off_line`` others.
+``near-cocircular``       points rounded onto a circle, jittered by up to ``ulps`` ulps.
+``near-cocircular-centre`` the same with the circle's centre added.
+``near-duplicates``       a cloud plus copies of its points moved by 1 to ``ulps`` ulps.
+``duplicates``            a cloud plus exact copies of some of its points.
+``huge``                  another family scaled by 2^``exponent`` (towards overflow).
+``tiny``                  another family scaled by 2^``exponent`` (into the subnormals).
+``offset``                a unit cloud translated by ``offset`` (1e15: coordinates round to 1/8).
+``mixed-exponents``       coordinates with random binary exponents in [``emin``, ``emax``].
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+__all__ = [
+    "FAMILIES", "PREDICATE_FAMILIES", "PREDICATE_ARITY", "family_knobs", "generate", "points",
+    "generate_predicate_args", "predicate_args",
+]
+
+_ULP = 2.0 ** -53  # spacing of doubles in [0.5, 1)
+
+
+# --------------------------------------------------------------------------- sources of randomness
+
+class _NumpySource:
+    """Draws from a ``numpy.random.Generator`` (campaigns)."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+
+    def integers(self, low: int, high: int, size: int | None = None):
+        """Integers in [low, high] inclusive (an int, or an int64 array of ``size``)."""
+        if size is None:
+            return int(self.rng.integers(low, high, endpoint=True))
+        return self.rng.integers(low, high, size=size, endpoint=True)
+
+    def unit(self, size: int | tuple | None = None):
+        """Floats in [0, 1)."""
+        if size is None:
+            return float(self.rng.random())
+        return self.rng.random(size)
+
+    def permutation(self, n: int) -> np.ndarray:
+        return self.rng.permutation(n)
+
+
+class _HypothesisSource:
+    """Draws through Hypothesis (property tests), so that examples shrink."""
+
+    def __init__(self, draw):
+        from hypothesis import strategies as st
+        self.draw = draw
+        self.st = st
+
+    def integers(self, low: int, high: int, size: int | None = None):
+        st = self.st
+        if size is None:
+            return self.draw(st.integers(low, high))
+        return np.array(self.draw(st.lists(st.integers(low, high), min_size=size, max_size=size)),
+                        dtype=np.int64).reshape(size)
+
+    def unit(self, size: int | tuple | None = None):
+        st = self.st
+        element = st.floats(0.0, 1.0, exclude_max=True, allow_subnormal=False)
+        if size is None:
+            return self.draw(element)
+        count = int(np.prod(size))
+        values = self.draw(st.lists(element, min_size=count, max_size=count))
+        return np.array(values, dtype=np.float64).reshape(size)
+
+    def permutation(self, n: int) -> np.ndarray:
+        return np.array(self.draw(self.st.permutations(list(range(n)))), dtype=np.int64)
+
+
+# --------------------------------------------------------------------------- argument checking
+
+def _fail(function: str, message: str):
+    raise ValueError(f"{function}: {message}")
+
+
+def _check_int(function, name, value, low, high=None):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        _fail(function, f"{name} must be an integer, got {value!r}; pass e.g. {name}={low}")
+    if value < low or (high is not None and value > high):
+        bound = f">= {low}" if high is None else f"in [{low}, {high}]"
+        _fail(function, f"{name} must be {bound}, got {value}")
+    return int(value)
+
+
+def _check_float(function, name, value, *, positive=False):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(float(value)):
+        _fail(function, f"{name} must be a finite real number, got {value!r}")
+    value = float(value)
+    if positive and not value > 0:
+        _fail(function, f"{name} must be > 0, got {value!r}")
+    return value
+
+
+def _check_bool(function, name, value):
+    if not isinstance(value, bool):
+        _fail(function, f"{name} must be True or False, got {value!r}")
+    return value
+
+
+def _check_optional(check):
+    def wrapped(function, name, value, *args, **kwargs):
+        return None if value is None else check(function, name, value, *args, **kwargs)
+    return wrapped
+
+
+# --------------------------------------------------------------------------- helpers
+
+def _jitter(src, values: np.ndarray, ulps: int) -> np.ndarray:
+    """Move each entry of ``values`` by a random whole number of ulps in [-ulps, ulps].
+
+    Stepping with ``nextafter`` keeps each move exactly k representable steps,
+    also across binade boundaries.
+    """
+    if ulps == 0:
+        return values
+    steps = src.integers(-ulps, ulps, size=values.size).reshape(values.shape)
+    out = values.copy()
+    for _ in range(ulps):
+        up, down = steps > 0, steps < 0
+        out = np.where(up, np.nextafter(out, np.inf), np.where(down, np.nextafter(out, -np.inf), out))
+        steps = steps - up + down
+    return out
+
+
+def _take_distinct(src, candidates: np.ndarray, n: int) -> np.ndarray:
+    """``n`` rows of ``candidates`` chosen without replacement (all of them if fewer)."""
+    order = src.permutation(len(candidates))
+    return candidates[order[:n]]
+
+
+def _finite(arr: np.ndarray) -> np.ndarray:
+    """Replace any non-finite coordinate (from an extreme knob) by 0.0, so output is always finite."""
+    return np.where(np.isfinite(arr), arr, 0.0)
+
+
+# --------------------------------------------------------------------------- point families
+
+def _uniform(src, n, *, scale=1.0):
+    return src.unit((n, 2)) * scale
+
+
+def _clustered(src, n, *, clusters=3, spread=2.0 ** -20):
+    centres = src.unit((clusters, 2))
+    which = src.integers(0, clusters - 1, size=n)
+    return centres[which] + (src.unit((n, 2)) - 0.5) * spread
+
+
+def _grid(side):
+    i, j = np.meshgrid(np.arange(side, dtype=np.float64), np.arange(side, dtype=np.float64))
+    return np.column_stack([i.ravel(), j.ravel()])
+
+
+def _grid_side(n, side):
+    return side if side is not None else max(2, math.isqrt(n - 1) + 2)
+
+
+def _int_grid(src, n, *, side=None):
+    return _take_distinct(src, _grid(_grid_side(n, side)), n)
+
+
+def _rotated_grid(src, n, *, side=None, angle=None):
+    theta = angle if angle is not None else src.unit() * math.pi / 2
+    g = _take_distinct(src, _grid(_grid_side(n, side)), n)
+    c, s = math.cos(theta), math.sin(theta)
+    return np.column_stack([c * g[:, 0] - s * g[:, 1], s * g[:, 0] + c * g[:, 1]])
+
+
+def _tilted_grid(src, n, *, side=None, tilt=None):
+    t = tilt if tilt is not None else 2.0 ** -src.integers(20, 50)
+    g = _take_distinct(src, _grid(_grid_side(n, side)), n)
+    return np.column_stack([g[:, 0] + t * g[:, 1], g[:, 1] + t * g[:, 0]])
+
+
+def _ulp_grid(src, n, *, span=256):
+    # Kettner, Mehlhorn, Pion, Schirra, Yap: naive orientation of p against the
+    # line through (12, 12) and (24, 24) is wrong on much of this ulp grid.
+    m = n - 2
+    ij = src.integers(0, span - 1, size=2 * m).reshape(m, 2).astype(np.float64)
+    near = 0.5 + ij * _ULP
+    return np.vstack([near, [[12.0, 12.0], [24.0, 24.0]]])
+
+
+def _near_collinear(src, n, *, ulps=2, off_line=2):
+    off = min(off_line, n - 2)
+    on = n - off
+    a, b = src.unit(2), src.unit(2)
+    t = src.unit(on) * 3.0 - 1.0
+    line = a + t[:, None] * (b - a)
+    pts = _jitter(src, line, ulps)
+    return np.vstack([pts, src.unit((off, 2))]) if off else pts
+
+
+def _circle_points(src, count, *, ulps, radius):
+    centre = src.unit(2)
+    theta = src.unit(count) * (2 * math.pi)
+    ring = centre + radius * np.column_stack([np.cos(theta), np.sin(theta)])
+    return centre, _jitter(src, ring, ulps)
+
+
+def _near_cocircular(src, n, *, ulps=1, radius=1.0, centre=False):
+    count = n - 1 if centre else n
+    c, ring = _circle_points(src, count, ulps=ulps, radius=radius)
+    return np.vstack([ring, c[None, :]]) if centre else ring
+
+
+def _near_cocircular_centre(src, n, *, ulps=1, radius=1.0):
+    return _near_cocircular(src, n, ulps=ulps, radius=radius, centre=True)
+
+
+def _near_duplicates(src, n, *, ulps=1):
+    base_count = max(1, (n + 1) // 2)
+    base = src.unit((base_count, 2))
+    copies = base[src.integers(0, base_count - 1, size=n - base_count)]
+    moved = _jitter(src, copies, ulps)
+    same = np.all(moved == copies, axis=1)
+    moved[same, 0] = np.nextafter(copies[same, 0], np.inf)  # a near-duplicate, never an exact one
+    return np.vstack([base, moved])[src.permutation(n)]
+
+
+def _duplicates(src, n):
+    base_count = max(1, (n + 1) // 2)
+    base = src.unit((base_count, 2))
+    copies = base[src.integers(0, base_count - 1, size=n - base_count)]
+    return np.vstack([base, copies])[src.permutation(n)]
+
+
+_SCALABLE = ("uniform", "near-cocircular", "near-collinear", "int-grid", "near-duplicates")
+
+
+def _scaled(src, n, exponent, base, low, high):
+    base_name = base if base is not None else _SCALABLE[src.integers(0, len(_SCALABLE) - 1)]
+    k = exponent if exponent is not None else src.integers(low, high)
+    shape = _BUILDERS[base_name](src, n)
+    return _finite(np.ldexp(shape, k))
+
+
+def _huge(src, n, *, exponent=None, base=None):
+    # Shapes lie within [-2, 3) or a grid of side <= sqrt(n) + 2, so scaling by 2^k
+    # with k <= 1015 stays finite for n <= 4096; _finite guards the extreme knobs.
+    return _scaled(src, n, exponent, base, 500, 1015)
+
+
+def _tiny(src, n, *, exponent=None, base=None):
+    return _scaled(src, n, exponent, base, -1070, -1000)
+
+
+def _offset(src, n, *, offset=1e15, spread=1.0):
+    return src.unit((n, 2)) * spread + offset
+
+
+def _mixed_exponents(src, n, *, emin=-40, emax=40):
+    mantissa = 1.0 + src.unit((n, 2))
+    exponent = src.integers(emin, emax, size=2 * n).reshape(n, 2)
+    sign = np.where(src.integers(0, 1, size=2 * n).reshape(n, 2) == 1, 1.0, -1.0)
+    return _finite(sign * np.ldexp(mantissa, exponent))
+
+
+_BUILDERS = {
+    "uniform": _uniform,
+    "clustered": _clustered,
+    "int-grid": _int_grid,
+    "rotated-grid": _rotated_grid,
+    "tilted-grid": _tilted_grid,
+    "ulp-grid": _ulp_grid,
+    "near-collinear": _near_collinear,
+    "near-cocircular": _near_cocircular,
+    "near-cocircular-centre": _near_cocircular_centre,
+    "near-duplicates": _near_duplicates,
+    "duplicates": _duplicates,
+    "huge": _huge,
+    "tiny": _tiny,
+    "offset": _offset,
+    "mixed-exponents": _mixed_exponents,
+}
+
+FAMILIES: tuple[str, ...] = tuple(_BUILDERS)
+
+# knob name -> (default, validator, validator extra args)
+_KNOBS = {
+    "uniform": {"scale": (1.0, _check_float, {"positive": True})},
+    "clustered": {"clusters": (3, _check_int, (1,)), "spread": (2.0 ** -20, _check_float, {"positive": True})},
+    "int-grid": {"side": (None, _check_optional(_check_int), (2, 4096))},
+    "rotated-grid": {"side": (None, _check_optional(_check_int), (2, 4096)),
+                     "angle": (None, _check_optional(_check_float), {})},
+    "tilted-grid": {"side": (None, _check_optional(_check_int), (2, 4096)),
+                    "tilt": (None, _check_optional(_check_float), {})},
+    "ulp-grid": {"span": (256, _check_int, (1, 2 ** 20))},
+    "near-collinear": {"ulps": (2, _check_int, (0, 64)), "off_line": (2, _check_int, (0,))},
+    "near-cocircular": {"ulps": (1, _check_int, (0, 64)), "radius": (1.0, _check_float, {"positive": True}),
+                        "centre": (False, _check_bool, ())},
+    "near-cocircular-centre": {"ulps": (1, _check_int, (0, 64)),
+                               "radius": (1.0, _check_float, {"positive": True})},
+    "near-duplicates": {"ulps": (1, _check_int, (1, 64))},
+    "duplicates": {},
+    "huge": {"exponent": (None, _check_optional(_check_int), (0, 1015)), "base": (None, None, ())},
+    "tiny": {"exponent": (None, _check_optional(_check_int), (-1074, 0)), "base": (None, None, ())},
+    "offset": {"offset": (1e15, _check_float, {}), "spread": (1.0, _check_float, {"positive": True})},
+    "mixed-exponents": {"emin": (-40, _check_int, (-1000,)), "emax": (40, _check_int, (-1000, 1000))},
+}
+
+_MIN_SIZE = {"near-cocircular-centre": 2, "ulp-grid": 3}
+
+
+def family_knobs(family: str) -> dict:
+    """The knobs of ``family`` and their defaults (None: drawn at random per case)."""
+    _check_family("family_knobs()", family)
+    return {name: spec[0] for name, spec in _KNOBS[family].items()}
+
+
+def _check_family(function, family):
+    if family not in _BUILDERS:
+        _fail(function, f"unknown family {family!r}; choose one of: {', '.join(FAMILIES)}")
+
+
+def _validate_knobs(function: str, family: str, knobs: dict) -> dict:
+    _check_family(function, family)
+    spec = _KNOBS[family]
+    unknown = sorted(set(knobs) - set(spec))
+    if unknown:
+        valid = ", ".join(spec) or "none"
+        _fail(function, f"family {family!r} has no knob {unknown[0]!r}; its knobs are: {valid}")
+    out = {}
+    for name, value in knobs.items():
+        default, check, extra = spec[name]
+        if name == "base":
+            if value is not None and value not in _SCALABLE:
+                _fail(function, f"base must be one of {', '.join(_SCALABLE)} (or None for a random one), "
+                                f"got {value!r}")
+            out[name] = value
+        elif isinstance(extra, dict):
+            out[name] = check(function, name, value, **extra)
+        else:
+            out[name] = check(function, name, value, *extra)
+    if family == "mixed-exponents":
+        emin, emax = out.get("emin", -40), out.get("emax", 40)
+        if emin > emax:
+            _fail(function, f"emin ({emin}) must be <= emax ({emax})")
+    if family in ("int-grid", "rotated-grid", "tilted-grid") and out.get("side") is not None:
+        out["_max_n"] = out["side"] ** 2
+    return out
+
+
+def _check_n(function, family, n, knobs):
+    n = _check_int(function, "n", n, max(3, _MIN_SIZE.get(family, 3)), 100_000)
+    max_n = knobs.get("_max_n")
+    if max_n is not None and n > max_n:
+        _fail(function, f"n={n} exceeds the {max_n} points of a grid of side {knobs['side']}; "
+                        f"raise side or leave it None")
+    return n
+
+
+def _build(family, src, n, knobs):
+    knobs = {k: v for k, v in knobs.items() if not k.startswith("_")}
+    return np.ascontiguousarray(_BUILDERS[family](src, n, **knobs), dtype=np.float64)
+
+
+def generate(family: str, rng: np.random.Generator, *, n: int = 50, **knobs) -> np.ndarray:
+    """Return ``n`` points of ``family`` drawn from ``rng``, as a float64 (n, 2) array.
+
+    ``rng`` must be a ``numpy.random.Generator`` (e.g. ``numpy.random.default_rng(seed)``);
+    the same generator state always gives the same points.  ``knobs`` are the
+    family's keyword-only parameters (see :func:`family_knobs`).  Raises
+    ``ValueError`` for an unknown family or knob, a bad knob value or ``n < 3``,
+    and ``TypeError`` when ``rng`` is not a Generator.  Coordinates are always finite.
+    """
+    function = f"generate({family!r})"
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"{function}: rng must be a numpy.random.Generator, got {type(rng).__name__}; "
+                        f"pass numpy.random.default_rng(seed)")
+    checked = _validate_knobs(function, family, knobs)
+    n = _check_n(function, family, n, checked)
+    return _build(family, _NumpySource(rng), n, checked)
+
+
+def points(family: str, *, min_size: int = 3, max_size: int = 50, **knobs):
+    """Hypothesis strategy of float64 (n, 2) arrays of ``family``, ``min_size <= n <= max_size``.
+
+    Knobs as for :func:`generate`; arguments are validated when the strategy is
+    built (``ValueError`` on a bad family, knob or size).  Example::
+
+        @given(fuzz.strategies.points("near-cocircular", max_size=20, ulps=2))
+        def test_my_triangulator(pts): ...
+    """
+    from hypothesis import strategies as st
+
+    function = f"points({family!r})"
+    checked = _validate_knobs(function, family, knobs)
+    min_size = _check_int(function, "min_size", min_size, max(3, _MIN_SIZE.get(family, 3)), 100_000)
+    max_size = _check_int(function, "max_size", max_size, min_size, 100_000)
+    _check_n(function, family, max_size, checked)
+
+    @st.composite
+    def draw_points(draw):
+        src = _HypothesisSource(draw)
+        n = draw(st.integers(min_size, max_size))
+        return _build(family, src, n, checked)
+
+    return draw_points()
+
+
+# --------------------------------------------------------------------------- predicate arguments
+
+PREDICATE_ARITY = {"orient2d": (3, 2), "incircle": (4, 2), "orient3d": (4, 3), "insphere": (5, 3)}
+PREDICATE_FAMILIES: tuple[str, ...] = (
+    "uniform", "near-degenerate", "ulp-grid", "duplicates", "huge", "tiny", "offset", "mixed-exponents")
+
+# Kettner-style fixed configurations: far points exactly on a line / circle /
+# plane / sphere that passes through (0.5, 0.5[, 0.5]); the last point is then
+# placed on the ulp grid next to that point.
+_FAR = {
+    "orient2d": [[12.0, 12.0], [24.0, 24.0]],
+    "incircle": [[23.5, 23.5], [0.5, 23.5], [23.5, 0.5]],
+    "orient3d": [[12.0, 12.0, 12.0], [24.0, 24.0, 24.0], [24.0, 0.0, 12.0]],
+    "insphere": [[23.5, 23.5, 23.5], [0.5, 23.5, 23.5], [23.5, 0.5, 23.5], [23.5, 23.5, 0.5]],
+}
+
+
+def _unit_vectors(src, count, dim):
+    # Directions from a cube sample, normalised; any non-zero direction will do.
+    v = src.unit((count, dim)) * 2.0 - 1.0
+    norm = np.sqrt((v * v).sum(axis=1))
+    v[norm == 0, 0] = 1.0
+    norm[norm == 0] = 1.0
+    return v / norm[:, None]
+
+
+def _degenerate_tuples(src, predicate, count, ulps, base):
+    """(count, k, dim) tuples lying on a common line/circle/plane/sphere up to rounding and jitter."""
+    k, dim = PREDICATE_ARITY[predicate]
+    if predicate in ("orient2d", "orient3d"):
+        free = base(count, dim, dim)                 # dim points span the line / plane
+        weights = src.unit((count, dim - 1)) * 3.0 - 1.0
+        last = free[:, 0] + sum(weights[:, i:i + 1] * (free[:, i + 1] - free[:, 0]) for i in range(dim - 1))
+        tuples = np.concatenate([free, last[:, None, :]], axis=1)
+    else:
+        centre = base(count, 1, dim)[:, 0]
+        radius = np.exp2(src.integers(-4, 4, size=count).astype(np.float64))
+        scale = np.abs(centre).max(axis=1)
+        radius = np.maximum(radius, scale * 2.0 ** -20)  # keep the sphere resolvable at large offsets
+        dirs = _unit_vectors(src, count * k, dim).reshape(count, k, dim)
+        tuples = centre[:, None, :] + radius[:, None, None] * dirs
+    tuples = _jitter(src, tuples, ulps)
+    order = np.argsort(src.unit((count, k)), axis=1)  # which point is the "constructed" one varies
+    return np.take_along_axis(tuples, order[:, :, None], axis=1)
+
+
+def _build_predicate_args(src, predicate, family, count, ulps):
+    k, dim = PREDICATE_ARITY[predicate]
+
+    def uniform_base(c, m, d):
+        return src.unit((c, m, d))
+
+    if family == "uniform":
+        tuples = uniform_base(count, k, dim)
+    elif family == "near-degenerate":
+        tuples = _degenerate_tuples(src, predicate, count, ulps, uniform_base)
+    elif family == "ulp-grid":
+        far = np.broadcast_to(np.array(_FAR[predicate]), (count, k - 1, dim))
+        near = 0.5 + src.integers(0, 255, size=count * dim).reshape(count, 1, dim) * _ULP
+        tuples = np.concatenate([near, far], axis=1)
+        order = np.argsort(src.unit((count, k)), axis=1)
+        tuples = np.take_along_axis(tuples, order[:, :, None], axis=1)
+    elif family == "duplicates":
+        tuples = _degenerate_tuples(src, predicate, count, ulps, uniform_base)
+        i = src.integers(0, k - 1, size=count)
+        j = (i + src.integers(1, k - 1, size=count)) % k
+        rows = np.arange(count)
+        tuples[rows, j] = tuples[rows, i]
+    elif family in ("huge", "tiny"):
+        low, high = (400, 1000) if family == "huge" else (-1074, -1000)
+        if predicate in ("incircle", "insphere") and family == "huge":
+            high = 500  # keep lifted terms finite in an exact oracle; overflow is the impl's problem
+        tuples = _degenerate_tuples(src, predicate, count, ulps, uniform_base)
+        tuples = np.ldexp(tuples, src.integers(low, high, size=count)[:, None, None])
+    elif family == "offset":
+        offset = np.array([1e15, -3e14, 7e14][:dim])
+
+        def offset_base(c, m, d):
+            return src.unit((c, m, d)) + offset
+
+        tuples = _degenerate_tuples(src, predicate, count, ulps, offset_base)
+    elif family == "mixed-exponents":
+        def mixed_base(c, m, d):
+            e = src.integers(-60, 60, size=c * m * d).reshape(c, m, d)
+            return np.ldexp(1.0 + src.unit((c, m, d)), e)
+
+        tuples = _degenerate_tuples(src, predicate, count, ulps, mixed_base)
+    else:  # pragma: no cover - validated before
+        raise AssertionError(family)
+    return np.ascontiguousarray(_finite(tuples).reshape(count, k * dim), dtype=np.float64)
+
+
+def _check_predicate_args(function, predicate, family, ulps):
+    if predicate not in PREDICATE_ARITY:
+        _fail(function, f"unknown predicate {predicate!r}; choose one of: {', '.join(PREDICATE_ARITY)}")
+    if family not in PREDICATE_FAMILIES:
+        _fail(function, f"unknown predicate family {family!r}; choose one of: {', '.join(PREDICATE_FAMILIES)}")
+    return _check_int(function, "ulps", ulps, 0, 64)
+
+
+def generate_predicate_args(predicate: str, family: str, rng: np.random.Generator, *, count: int = 1000,
+                            ulps: int = 2) -> np.ndarray:
+    """Return ``count`` argument tuples for ``predicate`` as a float64 (count, nargs) array.
+
+    Row i holds the coordinates in call order (``ax, ay, bx, by, ...``), so
+    ``predicate(*row)`` is one query.  ``family`` is one of ``PREDICATE_FAMILIES``;
+    ``ulps`` bounds the jitter of near-degenerate configurations.  Raises
+    ``ValueError`` on a bad predicate, family, count or ulps and ``TypeError``
+    when ``rng`` is not a ``numpy.random.Generator``.
+    """
+    function = f"generate_predicate_args({predicate!r}, {family!r})"
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"{function}: rng must be a numpy.random.Generator, got {type(rng).__name__}; "
+                        f"pass numpy.random.default_rng(seed)")
+    ulps = _check_predicate_args(function, predicate, family, ulps)
+    count = _check_int(function, "count", count, 1, 10_000_000)
+    return _build_predicate_args(_NumpySource(rng), predicate, family, count, ulps)
+
+
+def predicate_args(predicate: str, family: str = "near-degenerate", *, ulps: int = 2):
+    """Hypothesis strategy of argument tuples (Python floats) for ``predicate``.
+
+    ``predicate(*args)`` is one query.  Validated like :func:`generate_predicate_args`.
+    """
+    from hypothesis import strategies as st
+
+    ulps = _check_predicate_args(f"predicate_args({predicate!r}, {family!r})", predicate, family, ulps)
+
+    @st.composite
+    def draw_args(draw):
+        row = _build_predicate_args(_HypothesisSource(draw), predicate, family, 1, ulps)[0]
+        return tuple(row.tolist())
+
+    return draw_args()
