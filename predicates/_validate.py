@@ -83,10 +83,13 @@ def as_coordinate_array(name: str, value, dim: int, *, function: str = ""):
     except (TypeError, ValueError, OverflowError) as exc:
         raise ValueError(f"{where}argument {name} must hold real numbers: {exc}") from exc
     if kind in "iuO":
-        with np.errstate(invalid="ignore"):
-            same = arr == raw if kind != "O" else np.array(
-                [[float(x) == x if isinstance(x, (int, float, numbers.Real)) and not isinstance(x, bool)
-                  else False for x in row] for row in raw.tolist()], dtype=bool).reshape(arr.shape)
+        with np.errstate(invalid="ignore", over="ignore"):
+            if kind == "O":
+                same = np.array([[isinstance(x, numbers.Real) and not isinstance(x, bool) and float(x) == x
+                                  for x in row] for row in raw.tolist()], dtype=bool).reshape(arr.shape)
+            else:
+                # compare in the integer type: a float64 == int64 comparison would round the int too
+                same = (np.abs(arr) < 2.0 ** 63) & (arr.astype(raw.dtype) == raw)
         if not np.all(same | ~np.isfinite(arr)):
             row = int(np.argwhere(~same)[0][0])
             raise ValueError(f"{where}argument {name}, row {row}: {raw[row].tolist()} is not exactly "

@@ -52,7 +52,21 @@ STAGES = ("A", "B", "C", "D", "exact")
 # itself is not counted on the scalar fast path (a counter there would cost a
 # measurable share of its time); the *_stage functions count it.
 _COUNTS = {name: dict.fromkeys(STAGES, 0) for name in ("orient2d", "incircle", "orient3d", "insphere")}
-_MISSING = None   # default for absent arguments: makes the fast path fail into validation
+class _Missing:
+    """Default for absent arguments: arithmetic on it fails, sending the call to validation."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "<missing>"
+
+
+_MISSING = _Missing()
+
+
+def _given(args) -> tuple:
+    """The arguments actually passed (absent trailing ones removed), for validation."""
+    return tuple(a for a in args if a is not _MISSING)
 
 
 def stage_counts() -> dict[str, dict[str, int]]:
@@ -134,7 +148,7 @@ def orient2d(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
             return det
     except TypeError:
         pass
-    return _orient2d_slow((ax, ay, bx, by, cx, cy) + extra)[0]
+    return _orient2d_slow(_given((ax, ay, bx, by, cx, cy) + extra))[0]
 
 
 def orient2d_stage(*args):
@@ -239,7 +253,7 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
             return det
     except TypeError:
         pass
-    return _incircle_slow((ax, ay, bx, by, cx, cy, dx, dy) + extra)[0]
+    return _incircle_slow(_given((ax, ay, bx, by, cx, cy, dx, dy) + extra))[0]
 
 
 def incircle_stage(*args):
@@ -370,7 +384,7 @@ def orient3d(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz
             return det
     except TypeError:
         pass
-    return _orient3d_slow((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra)[0]
+    return _orient3d_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra))[0]
 
 
 def orient3d_stage(*args):
