@@ -247,8 +247,9 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
         p_bc = abs(bdxcdy) + abs(cdxbdy)
         p_ca = abs(cdxady) + abs(adxcdy)
         p_ab = abs(adxbdy) + abs(bdxady)
+        # underflow cofactors: p_bc + p_ca + p_ab <= alift + blift + clift (AM-GM)
         errbound = (INCIRCLE_A * (p_bc * alift + p_ca * blift + p_ab * clift)
-                    + UNDERFLOW_GUARD * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+                    + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
         if (det > errbound or -det > errbound) and not extra:
             return det
     except TypeError:
@@ -281,7 +282,7 @@ def _incircle_filter(values):
     p_ca = abs(cdxady) + abs(adxcdy)
     p_ab = abs(adxbdy) + abs(bdxady)
     errbound = (INCIRCLE_A * (p_bc * alift + p_ca * blift + p_ab * clift)
-                + UNDERFLOW_GUARD * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+                + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
     if det > errbound or -det > errbound:
         return det, "A"
     return det, None

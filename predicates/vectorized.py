@@ -278,13 +278,11 @@ def _incircle_filter(a, b, c, d, out):
             cdxady += np.abs(adxcdy, out=adxcdy)
             np.abs(adxbdy, out=adxbdy)
             adxbdy += np.abs(bdxady, out=bdxady)
-            guard = bdxcdy + cdxady
-            guard += adxbdy
-            guard += alift
-            guard += blift
+            # underflow cofactors: the three minor permanents sum to at most the lifts' sum
+            guard = alift + blift
             guard += clift
-            guard += 1.0
-            guard *= UNDERFLOW_GUARD
+            guard *= 2.0 * UNDERFLOW_GUARD
+            guard += UNDERFLOW_GUARD
             bdxcdy *= alift
             cdxady *= blift
             adxbdy *= clift
