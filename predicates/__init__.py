@@ -13,7 +13,8 @@ Sign conventions (Shewchuk's):
 Scalar predicates take plain coordinates (``orient2d(ax, ay, bx, by, cx, cy)``)
 and return a float with the exact sign; ``*_signs`` take arrays of points and
 return int8 signs; ``predicates.exact`` computes with gmpy2 alone;
-``predicates.naive`` holds deliberately non-robust float versions for tests
+``predicates.staged`` runs Shewchuk's full stage sequence for every
+predicate (the reference behind the stage statistics); ``predicates.naive`` holds deliberately non-robust float versions for tests
 and fuzz targets.
 """
 
@@ -22,13 +23,13 @@ from .adaptive import (
     orient3d, orient3d_stage, reset_stage_counts, stage_counts,
 )
 from .vectorized import StageStats, incircle_signs, insphere_signs, orient2d_signs, orient3d_signs
-from . import exact, naive
+from . import exact, naive, staged
 from ._validate import as_coordinate_array, first_nonfinite_row
 
 __all__ = [
     "orient2d", "incircle", "orient3d", "insphere",
     "orient2d_stage", "incircle_stage", "orient3d_stage", "insphere_stage",
     "orient2d_signs", "incircle_signs", "orient3d_signs", "insphere_signs",
-    "StageStats", "STAGES", "stage_counts", "reset_stage_counts", "exact", "naive",
+    "StageStats", "STAGES", "stage_counts", "reset_stage_counts", "exact", "naive", "staged",
     "as_coordinate_array", "first_nonfinite_row",
 ]

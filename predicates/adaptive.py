@@ -1,20 +1,18 @@
-"""Adaptive-precision predicates: exact signs for every finite double.
+"""Adaptive predicates: exact signs for every finite double, fast on easy input.
 
-Each predicate runs Shewchuk's stages in turn and stops at the first one whose
-error bound proves the sign:
+Every predicate first runs Shewchuk's float filter (stage ``A``): the float
+determinant against ``bound_A * permanent``, plus an underflow guard (see
+``bounds``); overflow makes the bound infinite or NaN, so the filter then
+defers by itself.  What the filter cannot decide goes on:
 
-``A``      the float determinant against ``bound_A * permanent`` (plus an
-           underflow guard, see ``bounds``);
-``B``      the exact determinant of the *rounded* coordinate differences, as
-           an expansion, estimated and checked against ``bound_B``; exact
-           outright when every difference was computed without error;
-``C``      stage B's estimate corrected by the first-order terms in the
-           differences' rounding errors (their *tails*), checked against
-           ``bound_C`` (orient2d, orient3d, incircle);
-``D``      the exact determinant as an expansion, from the exact differences;
-``exact``  gmpy2 integers, taken straight after stage A when the inputs lie
-           outside the range in which the float stages cannot overflow or
-           underflow (``bounds.*_RANGE``).
+orient2d   through Shewchuk's stages ``B`` (exact products of the rounded
+           differences, as a four-component expansion), ``C`` (first-order
+           tail corrections) and ``D`` (the exact expansion), or to ``exact``
+           (gmpy2) when the inputs lie outside the float stages' safe range;
+incircle,  to ``exact``: the determinant on Python integers.  In CPython that
+orient3d,  is the faster exact path by far (3-6 us, against 30-300 us for the
+insphere   expansion stages written in Python); the paper's stages for these
+           predicates live in ``predicates.staged`` as the tested reference.
 
 Every public predicate returns a float whose *sign is exact* and which is
 zero exactly when the determinant is zero; its magnitude approximates the
@@ -22,7 +20,7 @@ determinant (clamped to the finite range when the determinant is not
 representable).  The ``*_stage`` twins return ``(value, stage_name)``.
 
 Arguments: plain numbers (6, 8, 12 or 15 of them).  A wrong count, a
-non-numeric or non-finite value, or an integer no double equals raises
+non-numeric or non-finite value, or a number no double equals raises
 ``ValueError`` naming the argument.  The fast path accepts anything the float
 filter can decide on; everything else is validated before it is used.
 """
@@ -34,13 +32,10 @@ import sys
 from . import exact as _exact
 from ._validate import check_scalars
 from .bounds import (
-    INCIRCLE_A, INCIRCLE_B, INCIRCLE_C, INCIRCLE_RANGE,
-    INSPHERE_A, INSPHERE_B, INSPHERE_RANGE,
-    ORIENT2D_A, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
-    ORIENT3D_A, ORIENT3D_B, ORIENT3D_C, ORIENT3D_RANGE,
-    RESULT_ERRBOUND, UNDERFLOW_GUARD,
+    INCIRCLE_A, INSPHERE_A, ORIENT2D_A, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
+    ORIENT3D_A, RESULT_ERRBOUND, UNDERFLOW_GUARD,
 )
-from .expansion import Expansion, expansion_sum, two_diff, two_product, two_two_diff
+from .expansion import expansion_sum, two_diff, two_product, two_two_diff
 
 __all__ = ["orient2d", "incircle", "orient3d", "insphere",
            "orient2d_stage", "incircle_stage", "orient3d_stage", "insphere_stage",
@@ -128,6 +123,28 @@ def _exact_stage(name, values):
     det = getattr(_exact, f"{name}_det")(*values)
     _COUNTS[name]["exact"] += 1
     return _float_of(det), "exact"
+
+
+_FORMULA = {"orient2d": _exact._orient2d, "incircle": _exact._incircle,
+            "orient3d": _exact._orient3d, "insphere": _exact._insphere}
+_DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
+
+
+def _integer_stage(name, values):
+    """The exact determinant on Python integers (every finite double, no range limit).
+
+    Each double is ``n / 2**k``; scaling all coordinates to the common
+    denominator is exact, and the determinant is homogeneous, so the sign is
+    that of the integer result.  CPython's integers are C code: for the
+    degree-3 to degree-5 predicates this costs 3-6 us, where the float
+    expansion stages B-D cost 30-300 us in Python (see ``staged``).
+    """
+    ratios = [v.as_integer_ratio() for v in values]
+    shifts = [d.bit_length() - 1 for _, d in ratios]
+    top = max(shifts)
+    ints = [n << (top - k) for (n, _), k in zip(ratios, shifts)]
+    _COUNTS[name]["exact"] += 1
+    return _float_of((_FORMULA[name](*ints), _DEGREE[name] * top)), "exact"
 
 
 # --------------------------------------------------------------------------- orient2d
@@ -289,63 +306,7 @@ def _incircle_filter(values):
 
 
 def _incircle_slow(args):
-    values = check_scalars("incircle", args)
-    if not _in_range(values, INCIRCLE_RANGE):
-        return _exact_stage("incircle", values)
-    counts = _COUNTS["incircle"]
-    ax, ay, bx, by, cx, cy, dx, dy = values
-    adx, adxtail = two_diff(ax, dx)
-    bdx, bdxtail = two_diff(bx, dx)
-    cdx, cdxtail = two_diff(cx, dx)
-    ady, adytail = two_diff(ay, dy)
-    bdy, bdytail = two_diff(by, dy)
-    cdy, cdytail = two_diff(cy, dy)
-
-    # Stage B: exact determinant of the rounded differences.
-    ex, ey = Expansion([adx]), Expansion([ady])
-    fx, fy = Expansion([bdx]), Expansion([bdy])
-    gx, gy = Expansion([cdx]), Expansion([cdy])
-    bc = fx * gy - gx * fy
-    ca = gx * ey - ex * gy
-    ab = ex * fy - fx * ey
-    stage_b = ((ex * ex + ey * ey) * bc + (fx * fx + fy * fy) * ca) + (gx * gx + gy * gy) * ab
-    det = stage_b.estimate()
-    alift = adx * adx + ady * ady
-    blift = bdx * bdx + bdy * bdy
-    clift = cdx * cdx + cdy * cdy
-    permanent = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift
-                 + (abs(cdx * ady) + abs(adx * cdy)) * blift
-                 + (abs(adx * bdy) + abs(bdx * ady)) * clift)
-    errbound = INCIRCLE_B * permanent
-    if det >= errbound or -det >= errbound:
-        counts["B"] += 1
-        return det, "B"
-    if not (adxtail or bdxtail or cdxtail or adytail or bdytail or cdytail):
-        counts["B"] += 1
-        return stage_b.largest(), "B"
-
-    # Stage C: first-order corrections in the tails.
-    errbound = INCIRCLE_C * permanent + RESULT_ERRBOUND * abs(det)
-    det += (((adx * adx + ady * ady) * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
-             + 2.0 * (adx * adxtail + ady * adytail) * (bdx * cdy - bdy * cdx))
-            + ((bdx * bdx + bdy * bdy) * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
-               + 2.0 * (bdx * bdxtail + bdy * bdytail) * (cdx * ady - cdy * adx))
-            + ((cdx * cdx + cdy * cdy) * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
-               + 2.0 * (cdx * cdxtail + cdy * cdytail) * (adx * bdy - ady * bdx)))
-    if det >= errbound or -det >= errbound:
-        counts["C"] += 1
-        return det, "C"
-
-    # Stage D: the exact determinant from the exact differences.
-    ex, ey = Expansion([adxtail, adx]), Expansion([adytail, ady])
-    fx, fy = Expansion([bdxtail, bdx]), Expansion([bdytail, bdy])
-    gx, gy = Expansion([cdxtail, cdx]), Expansion([cdytail, cdy])
-    bc = fx * gy - gx * fy
-    ca = gx * ey - ex * gy
-    ab = ex * fy - fx * ey
-    total = ((ex * ex + ey * ey) * bc + (fx * fx + fy * fy) * ca) + (gx * gx + gy * gy) * ab
-    counts["D"] += 1
-    return total.largest(), "D"
+    return _integer_stage("incircle", check_scalars("incircle", args))
 
 
 # --------------------------------------------------------------------------- orient3d
@@ -410,56 +371,7 @@ def orient3d_stage(*args):
 
 
 def _orient3d_slow(args):
-    values = check_scalars("orient3d", args)
-    if not _in_range(values, ORIENT3D_RANGE):
-        return _exact_stage("orient3d", values)
-    counts = _COUNTS["orient3d"]
-    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz = values
-    adx, adxtail = two_diff(ax, dx)
-    bdx, bdxtail = two_diff(bx, dx)
-    cdx, cdxtail = two_diff(cx, dx)
-    ady, adytail = two_diff(ay, dy)
-    bdy, bdytail = two_diff(by, dy)
-    cdy, cdytail = two_diff(cy, dy)
-    adz, adztail = two_diff(az, dz)
-    bdz, bdztail = two_diff(bz, dz)
-    cdz, cdztail = two_diff(cz, dz)
-
-    ex, ey = Expansion([adx]), Expansion([ady])
-    fx, fy = Expansion([bdx]), Expansion([bdy])
-    gx, gy = Expansion([cdx]), Expansion([cdy])
-    stage_b = ((fx * gy - gx * fy) * adz + (gx * ey - ex * gy) * bdz) + (ex * fy - fx * ey) * cdz
-    det = stage_b.estimate()
-    permanent = ((abs(bdx * cdy) + abs(cdx * bdy)) * abs(adz)
-                 + (abs(cdx * ady) + abs(adx * cdy)) * abs(bdz)
-                 + (abs(adx * bdy) + abs(bdx * ady)) * abs(cdz))
-    errbound = ORIENT3D_B * permanent
-    if det >= errbound or -det >= errbound:
-        counts["B"] += 1
-        return det, "B"
-    if not (adxtail or bdxtail or cdxtail or adytail or bdytail or cdytail
-            or adztail or bdztail or cdztail):
-        counts["B"] += 1
-        return stage_b.largest(), "B"
-
-    errbound = ORIENT3D_C * permanent + RESULT_ERRBOUND * abs(det)
-    det += ((adz * ((bdx * cdytail + cdy * bdxtail) - (bdy * cdxtail + cdx * bdytail))
-             + adztail * (bdx * cdy - bdy * cdx))
-            + (bdz * ((cdx * adytail + ady * cdxtail) - (cdy * adxtail + adx * cdytail))
-               + bdztail * (cdx * ady - cdy * adx))
-            + (cdz * ((adx * bdytail + bdy * adxtail) - (ady * bdxtail + bdx * adytail))
-               + cdztail * (adx * bdy - ady * bdx)))
-    if det >= errbound or -det >= errbound:
-        counts["C"] += 1
-        return det, "C"
-
-    ex, ey = Expansion([adxtail, adx]), Expansion([adytail, ady])
-    fx, fy = Expansion([bdxtail, bdx]), Expansion([bdytail, bdy])
-    gx, gy = Expansion([cdxtail, cdx]), Expansion([cdytail, cdy])
-    ez, fz, gz = Expansion([adztail, adz]), Expansion([bdztail, bdz]), Expansion([cdztail, cdz])
-    total = ((fx * gy - gx * fy) * ez + (gx * ey - ex * gy) * fz) + (ex * fy - fx * ey) * gz
-    counts["D"] += 1
-    return total.largest(), "D"
+    return _integer_stage("orient3d", check_scalars("orient3d", args))
 
 
 # --------------------------------------------------------------------------- insphere
@@ -555,26 +467,4 @@ def insphere_stage(*args):
 
 
 def _insphere_slow(args):
-    values = check_scalars("insphere", args)
-    if not _in_range(values, INSPHERE_RANGE):
-        return _exact_stage("insphere", values)
-    counts = _COUNTS["insphere"]
-    _, _, permanent = _insphere_filter(values)
-    ex, ey, ez = values[12:15]
-    heads, tails = [], []
-    for i in range(12):
-        head, tail = two_diff(values[i], (ex, ey, ez)[i % 3])
-        heads.append(head)
-        tails.append(tail)
-    stage_b = _insphere_formula(*[Expansion([h]) for h in heads])
-    det = stage_b.estimate()
-    errbound = INSPHERE_B * permanent
-    if det >= errbound or -det >= errbound:
-        counts["B"] += 1
-        return det, "B"
-    if not any(tails):
-        counts["B"] += 1
-        return stage_b.largest(), "B"
-    total = _insphere_formula(*[Expansion([t, h]) for h, t in zip(heads, tails)])
-    counts["D"] += 1
-    return total.largest(), "D"
+    return _integer_stage("insphere", check_scalars("insphere", args))

@@ -122,7 +122,7 @@ def _orient2d_filter(a, b, c, out):
         for start in range(0, n, CHUNK_ROWS):
             stop = min(start + CHUNK_ROWS, n)
             m = stop - start
-            x1, y1, x2, y2, x3, y3 = acx[:m], bcx[:m], acy[:m], bcy[:m], None, None
+            x1, y1, x2, y2 = acx[:m], bcx[:m], acy[:m], bcy[:m]
             cx = c[start:stop, 0]
             cy = c[start:stop, 1]
             np.subtract(a[start:stop, 0], cx, out=x1)

@@ -17,6 +17,8 @@ from strategies_predicates import (any_double, doubles_in, near_cocircular, near
 ADAPTIVE = {"orient2d": P.orient2d, "incircle": P.incircle, "orient3d": P.orient3d, "insphere": P.insphere}
 STAGED = {"orient2d": P.orient2d_stage, "incircle": P.incircle_stage,
           "orient3d": P.orient3d_stage, "insphere": P.insphere_stage}
+PAPER = {"orient2d": P.staged.orient2d, "incircle": P.staged.incircle,
+         "orient3d": P.staged.orient3d, "insphere": P.staged.insphere}
 EXACT = {"orient2d": E.orient2d, "incircle": E.incircle, "orient3d": E.orient3d, "insphere": E.insphere}
 FRACTION = {"orient2d": O.orient2d, "incircle": O.incircle, "orient3d": O.orient3d, "insphere": O.insphere}
 ARITY = {"orient2d": 6, "incircle": 8, "orient3d": 12, "insphere": 15}
@@ -37,6 +39,8 @@ def check_all_agree(name, args):
     assert sgn(value) == expected, (name, args, value)
     staged, stage = STAGED[name](*args)
     assert sgn(staged) == expected and stage in P.STAGES
+    paper, stage = PAPER[name](*args)
+    assert sgn(paper) == expected and stage in P.STAGES, (name, args, stage)
 
 
 # --------------------------------------------------------------------------- oracles
@@ -111,15 +115,16 @@ def test_every_stage_is_reached_and_right():
             args = _tangent_family(name, t, rng)
             if trial % 5 == 4:       # out of the float stages' range: must go to gmpy2
                 args = [math.ldexp(a, rng.choice([-1070, 950])) for a in args]
-            value, stage = STAGED[name](*args)
+            value, stage = PAPER[name](*args)
             expected = FRACTION[name](*args)
             assert sgn(value) == expected == EXACT[name](*args), (name, args, stage)
             assert sgn(ADAPTIVE[name](*args)) == expected
+            assert sgn(STAGED[name](*args)[0]) == expected
             seen.add(stage)
         # the last point at the origin and the others rounded onto a line/circle/plane/
         # sphere through it: differences are exact, products are not, so stage B decides
         args = _through_origin(name, rng)
-        value, stage = STAGED[name](*args)
+        value, stage = PAPER[name](*args)
         assert sgn(value) == FRACTION[name](*args)
         seen.add(stage)
         wanted = {"A", "B", "C", "D", "exact"} if name != "insphere" else {"A", "B", "D", "exact"}
