@@ -1,0 +1,142 @@
+"""Subcommands ``fuzz``, ``replay`` and ``fuzz-predicates`` of the ``circumspect`` command.
+
+Exit statuses: 0 no failure, 1 a failure or mismatch found (or, for replay, a
+stored case that still fails), 2 a usage error or unusable input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .strategies import FAMILIES, PREDICATE_ARITY, PREDICATE_FAMILIES
+from .targets import TARGET_NAMES
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
+    return value
+
+
+def _int_at_least(low: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {value}")
+        return value
+    return parse
+
+
+def _families(allowed):
+    def parse(text: str) -> list[str]:
+        names = [name for part in text.split(",") for name in [part.strip()] if name]
+        for name in names:
+            if name not in allowed:
+                raise argparse.ArgumentTypeError(f"unknown family {name!r}; choose from {', '.join(allowed)}")
+        return names
+    return parse
+
+
+def register(subparsers) -> None:
+    """Add ``fuzz``, ``replay`` and ``fuzz-predicates`` to the ``circumspect`` parser."""
+    p = subparsers.add_parser(
+        "fuzz", help="fuzz a triangulator, verify every output exactly, keep and shrink failures",
+        description="Run adversarial point sets through a triangulator, check each output with the exact "
+                    "verifier, store every new failure (target, checks, family) in the corpus directory "
+                    "before shrinking it, and print a family x check table. Exit 1 if any case failed.")
+    p.add_argument("--target", required=True,
+                   help=f"one of {', '.join(TARGET_NAMES)}, or module:function returning triangles")
+    budget = p.add_mutually_exclusive_group()
+    budget.add_argument("--seconds", type=_positive_float, help="time spent generating cases (default 30)")
+    budget.add_argument("--cases", type=_int_at_least(1), help="number of cases")
+    p.add_argument("--seed", type=_int_at_least(0), default=0, help="campaign seed (default 0)")
+    p.add_argument("--workers", type=_int_at_least(1), default=1, help="parallel processes (default 1)")
+    p.add_argument("--families", type=_families(FAMILIES), action="extend",
+                   help=f"comma-separated families to rotate through (default all: {', '.join(FAMILIES)})")
+    p.add_argument("--points", type=_int_at_least(3), default=50, help="points per case (default 50)")
+    p.add_argument("--corpus", required=True, help="directory of reproducers (created, resumed from)")
+    p.add_argument("--timeout", type=_positive_float, default=10.0,
+                   help="seconds allowed per target call in a child process (default 10)")
+    p.add_argument("--shrink-seconds", type=float, default=10.0,
+                   help="time allowed to shrink each new failure (default 10; 0 stores unshrunk)")
+    p.add_argument("--isolate", action="store_true",
+                   help="run even our own triangulators in a child process")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_fuzz)
+
+    r = subparsers.add_parser("replay", help="re-run every stored reproducer (exit 1 if any still fails)",
+                              description="Re-run every reproducer stored in DIR against its target "
+                                          "(or --target) and report which still fail.")
+    r.add_argument("directory", metavar="DIR")
+    r.add_argument("--target", help="replay triangulation cases against this target instead")
+    r.add_argument("--timeout", type=_positive_float, default=10.0)
+    r.set_defaults(func=_cmd_replay)
+
+    q = subparsers.add_parser(
+        "fuzz-predicates", help="compare a predicate implementation's signs with predicates.exact",
+        description="Evaluate module:function on adversarial argument tuples and compare its signs with "
+                    "the exact ones; store mismatches; exit 1 on any.")
+    q.add_argument("--impl", required=True, help="module:function, e.g. pyrobust_predicates:incircle")
+    q.add_argument("--predicate", required=True, choices=sorted(PREDICATE_ARITY))
+    q.add_argument("--convention", choices=("shewchuk", "negated"), default="shewchuk",
+                   help="'negated' when impl returns the opposite sign of Shewchuk's convention")
+    q.add_argument("--cases", type=_int_at_least(1), default=20000, help="number of cases (default 20000)")
+    q.add_argument("--seed", type=_int_at_least(0), default=0)
+    q.add_argument("--families", type=_families(PREDICATE_FAMILIES), action="extend",
+                   help=f"comma-separated (default all: {', '.join(PREDICATE_FAMILIES)})")
+    q.add_argument("--corpus", help="directory to store mismatches in")
+    q.add_argument("--quiet", action="store_true", help="no progress bar")
+    q.set_defaults(func=_cmd_fuzz_predicates)
+
+
+def _usage_error(message: str) -> int:
+    print(f"circumspect: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _cmd_fuzz(args) -> int:
+    from .campaign import CampaignConfig, run_campaign
+
+    if args.shrink_seconds < 0:
+        return _usage_error("--shrink-seconds must be >= 0")
+    seconds = args.seconds if args.seconds is not None or args.cases is not None else 30.0
+    config = CampaignConfig(target=args.target, corpus=args.corpus, seconds=seconds, cases=args.cases,
+                            seed=args.seed, workers=args.workers,
+                            families=tuple(dict.fromkeys(args.families)) if args.families else FAMILIES,
+                            points=args.points, timeout=args.timeout, shrink_seconds=args.shrink_seconds,
+                            isolate=True if args.isolate else None, quiet=args.quiet)
+    try:
+        result = run_campaign(config)
+    except ValueError as exc:
+        return _usage_error(str(exc))
+    return result.exit_status
+
+
+def _cmd_replay(args) -> int:
+    from .campaign import replay
+
+    try:
+        return replay(args.directory, target=args.target, timeout=args.timeout)
+    except ValueError as exc:
+        return _usage_error(str(exc))
+
+
+def _cmd_fuzz_predicates(args) -> int:
+    from .predfuzz import fuzz_predicates
+
+    families = tuple(dict.fromkeys(args.families)) if args.families else PREDICATE_FAMILIES
+    try:
+        result = fuzz_predicates(args.impl, args.predicate, cases=args.cases, seed=args.seed,
+                                 convention=args.convention, families=families, corpus=args.corpus,
+                                 quiet=args.quiet)
+    except ValueError as exc:
+        return _usage_error(str(exc))
+    return result.exit_status

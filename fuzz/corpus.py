@@ -1,0 +1,159 @@
+"""The corpus: reproducers stored as JSON files, written atomically, one per failure signature.
+
+A triangulation reproducer (``"kind": "triangulation"``) holds at least
+``points`` (list of [x, y]; JSON numbers written with Python's shortest
+round-trip repr, so they load back to the very same doubles), ``triangles``
+(what the adapter handed to the verifier), ``target``, ``checks`` (failed check
+names, or a target error kind such as ``crash``), ``family``, ``seed``,
+``case``, ``report`` (the verifier's ``to_dict()``), ``shrunk`` and ``python``
+(a paste-ready snippet).  A predicate reproducer (``"kind": "predicate"``)
+holds ``impl``, ``predicate``, ``convention``, ``args``, ``expected``, ``got``.
+
+Files are written to a temporary file in the same directory, flushed and
+fsynced, then moved into place with ``os.replace``: a reader (or a campaign
+killed at any moment) sees either the old file or the new one, never half.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["FORMAT", "write_json_atomic", "read_json", "reproducer_path", "load_reproducers",
+           "triangulation_snippet", "predicate_snippet", "points_from_json"]
+
+FORMAT = "circumspect-fuzz/1"
+STATE_SUFFIX = ".state.json"
+
+
+def _jsonable(value):
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
+def write_json_atomic(path: Path, data: dict) -> Path:
+    """Write ``data`` as JSON to ``path`` atomically (temporary file, fsync, ``os.replace``)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(data, indent=1, default=_jsonable, allow_nan=False)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.write("\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def read_json(path: Path) -> dict:
+    """Load one JSON file; ``ValueError`` naming the file when it is not valid JSON."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return json.load(handle)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not a valid JSON file: {exc}") from exc
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.+-]+", "_", text).strip("_") or "x"
+
+
+def reproducer_path(directory: Path, signature: tuple) -> Path:
+    """The file that holds the reproducer of ``signature`` (one file per signature).
+
+    The name is readable (target, family, checks) and ends in a short hash of
+    the exact signature, so that two signatures never share a file.
+    """
+    digest = hashlib.sha1(repr(signature).encode()).hexdigest()[:8]
+    readable = "__".join(_slug(str(part) if not isinstance(part, tuple) else "+".join(part) or "none")
+                         for part in signature)
+    return Path(directory) / f"{readable}__{digest}.json"
+
+
+def load_reproducers(directory: Path) -> list[tuple[Path, dict]]:
+    """Every reproducer in ``directory`` (sorted by file name); state files and stray JSON are skipped.
+
+    Raises ``ValueError`` when the directory does not exist or a ``.json``
+    file in it cannot be parsed.
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise ValueError(f"corpus directory {str(directory)!r} does not exist")
+    out = []
+    for path in sorted(directory.glob("*.json")):
+        if path.name.endswith(STATE_SUFFIX):
+            continue
+        data = read_json(path)
+        if isinstance(data, dict) and data.get("format") == FORMAT:
+            out.append((path, data))
+    return out
+
+
+def points_from_json(data: dict) -> np.ndarray:
+    """The ``points`` of a reproducer as a float64 (n, 2) array (``ValueError`` if malformed)."""
+    arr = np.array(data.get("points"), dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"reproducer points must be a list of [x, y], got shape {arr.shape}")
+    return arr
+
+
+def _points_literal(points: np.ndarray) -> str:
+    rows = ",\n    ".join(f"[{x!r}, {y!r}]" for x, y in points.tolist())
+    return f"points = np.array([\n    {rows},\n])"
+
+
+def triangulation_snippet(target_snippet: str, points: np.ndarray, checks, *, promises_ccw: bool,
+                          error: str = "") -> str:
+    """Paste-ready Python that rebuilds the triangles with the library and shows the failure.
+
+    ``error`` (the recorded crash, exception or time-out message), when given,
+    replaces the verification lines: the call itself is the reproducer.
+    """
+    if error:
+        return "\n".join(["import numpy as np", "", _points_literal(points),
+                          f"# recorded {'/'.join(checks)}: {error}", target_snippet]) + "\n"
+    lines = ["import numpy as np", "import verify", "", _points_literal(points), target_snippet]
+    lines.append("triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)")
+    if not promises_ccw:
+        lines += ["import predicates  # the library promises no orientation: make rows counterclockwise",
+                  "s = predicates.orient2d_signs(points[triangles[:, 0]], points[triangles[:, 1]], "
+                  "points[triangles[:, 2]])",
+                  "triangles[s < 0] = triangles[s < 0][:, [0, 2, 1]]"]
+    lines.append("report = verify.check(points, triangles)")
+    lines.append(f"print(report.failed_checks)  # recorded: {list(checks)}")
+    lines.append("print(report)")
+    return "\n".join(lines) + "\n"
+
+
+def predicate_snippet(impl: str, predicate: str, args, expected: int, *, negated: bool) -> str:
+    """Paste-ready Python comparing ``impl`` with the exact sign on one argument tuple."""
+    module, _, function = impl.partition(":")
+    literal = ", ".join(repr(float(a)) for a in args)
+    sign_of = "-impl(*args)" if negated else "impl(*args)"
+    return "\n".join([
+        f"from {module} import {function} as impl",
+        "import predicates",
+        f"args = ({literal})",
+        f"got = {sign_of}",
+        f"exact = predicates.exact.{predicate}(*args)",
+        f"print((got > 0) - (got < 0), exact)  # exact sign: {expected}",
+    ]) + "\n"
