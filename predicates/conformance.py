@@ -269,10 +269,18 @@ def _parse_case(path, index, entry) -> Case:
         raise CorpusError(f"{where}: {predicate} needs {ARITY[predicate]} coordinates")
     values = []
     for text in coords:
+        # float.fromhex also reads "1.5" (as 0x1.5), so insist on the 0x...p form
+        # that float.hex writes: a decimal string must not be misread silently.
+        body = text.lstrip("+-").lower() if isinstance(text, str) else ""
         try:
+            if not (body.startswith("0x") and "p" in body):
+                raise ValueError(text)
             value = float.fromhex(text)
+        except OverflowError as exc:
+            raise CorpusError(f"{where}: coordinate {text!r} is not finite (beyond the double range)") from exc
         except (TypeError, ValueError) as exc:
-            raise CorpusError(f"{where}: coordinate {text!r} is not a float.hex string") from exc
+            raise CorpusError(f"{where}: coordinate {text!r} is not a float.hex string "
+                              f"(like {0.1.hex()!r})") from exc
         if not math.isfinite(value):
             raise CorpusError(f"{where}: coordinate {text!r} is not finite")
         values.append(value)
