@@ -1,1 +1,21 @@
-"""verify: see ARCHITECTURE.md (work in progress)."""
+"""verify: an exact, standalone checker of anyone's 2-D (Delaunay) triangulation.
+
+>>> import verify
+>>> report = verify.check(points, triangles)           # doctest: +SKIP
+>>> report.ok, report.failed_checks                     # doctest: +SKIP
+
+``check`` decides exactly (every geometric decision is the sign of an exact
+predicate from :mod:`predicates`) whether ``triangles`` is a valid Delaunay
+triangulation of ``points``, check by check (:data:`CHECKS`), and returns a
+:class:`Report` whose failures carry certificates a reader can confirm by
+hand.  ``assert_valid`` raises ``AssertionError`` with the readable report;
+``from_delaunator`` adapts delaunator's flat arrays.  ``verify`` imports
+nothing of this project but :mod:`predicates`.
+"""
+
+from .adapters import from_delaunator
+from .checker import FAILURE_CAP, PREREQUISITES, assert_valid, check, hull_position
+from .report import CHECKS, Failure, Report
+
+__all__ = ["check", "assert_valid", "from_delaunator", "Report", "Failure", "CHECKS",
+           "PREREQUISITES", "FAILURE_CAP", "hull_position"]

@@ -1,0 +1,131 @@
+"""Turn other libraries' triangulations into ``(points, triangles)``.
+
+Supported without importing the libraries themselves (they are recognized by
+their attributes and type names):
+
+- ``scipy.spatial.Delaunay``: ``points`` and ``simplices``; its ``coplanar``
+  records (points Qhull left out of the triangulation) are kept so that a
+  ``coverage`` failure can name them;
+- the dict returned by ``triangle.triangulate``: ``"vertices"`` and ``"triangles"``;
+- ``matplotlib.tri.Triangulation``: ``x``, ``y`` and the unmasked triangles;
+- delaunator-style flat arrays through :func:`from_delaunator`.
+
+All of these libraries report counterclockwise triangles (y axis up) except
+delaunator, whose triangles are clockwise in that frame (counterclockwise on a
+y-down screen); :func:`from_delaunator` converts them to counterclockwise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["from_delaunator", "resolve", "Source"]
+
+
+class Source:
+    """What :func:`resolve` found: the two arrays plus facts about where they came from.
+
+    ``points`` and ``triangles`` are array-likes still to be validated;
+    ``kind`` names the source (``"arrays"``, ``"scipy.spatial.Delaunay"``, ...);
+    ``coplanar`` maps a point index to ``(nearest_simplex, nearest_vertex)``
+    for scipy's coplanar points (empty otherwise).
+    """
+
+    def __init__(self, points, triangles, kind, coplanar=None):
+        self.points = points
+        self.triangles = triangles
+        self.kind = kind
+        self.coplanar = coplanar or {}
+
+
+def _is_scipy_delaunay(obj) -> bool:
+    cls = type(obj)
+    return cls.__name__ == "Delaunay" and cls.__module__.startswith("scipy.spatial")
+
+
+def _is_mpl_triangulation(obj) -> bool:
+    cls = type(obj)
+    return cls.__name__ == "Triangulation" and cls.__module__.startswith("matplotlib.tri")
+
+
+def resolve(points, triangles=None, *, function: str = "verify.check") -> Source:
+    """Recognize the accepted input forms and return a :class:`Source`.
+
+    ``points`` is either an (N, 2) array-like (then ``triangles`` is required),
+    or one of the library objects listed in the module docstring (then
+    ``triangles`` must be omitted).  Raises ``ValueError`` saying how to fix
+    the call otherwise.
+    """
+    if _is_scipy_delaunay(points):
+        _no_triangles_given(triangles, "a scipy.spatial.Delaunay object", function)
+        d = points
+        if d.points.ndim != 2 or d.points.shape[1] != 2:
+            raise ValueError(f"{function}(): the scipy.spatial.Delaunay object is "
+                             f"{d.points.shape[1]}-dimensional; only 2-D triangulations are checked")
+        coplanar = {}
+        cop = getattr(d, "coplanar", None)
+        if cop is not None and len(cop):
+            for row in np.asarray(cop).tolist():
+                coplanar[int(row[0])] = (int(row[1]), int(row[2]))
+        return Source(d.points, d.simplices, "scipy.spatial.Delaunay", coplanar)
+    if _is_mpl_triangulation(points):
+        _no_triangles_given(triangles, "a matplotlib.tri.Triangulation", function)
+        tri = points
+        xy = np.column_stack([np.asarray(tri.x), np.asarray(tri.y)])
+        return Source(xy, tri.get_masked_triangles(), "matplotlib.tri.Triangulation")
+    if isinstance(points, dict):
+        _no_triangles_given(triangles, "a dict", function)
+        if "vertices" not in points or "triangles" not in points:
+            raise ValueError(f"{function}(): a dict argument must be the output of "
+                             f"triangle.triangulate(), with keys 'vertices' and 'triangles'; "
+                             f"got keys {sorted(map(str, points))}")
+        return Source(points["vertices"], points["triangles"], "triangle")
+    if triangles is None:
+        raise ValueError(f"{function}(): triangles are required with a points array; call "
+                         f"{function}(points, triangles), or pass a scipy.spatial.Delaunay, a "
+                         f"matplotlib.tri.Triangulation or the dict from triangle.triangulate()")
+    return Source(points, triangles, "arrays")
+
+
+def _no_triangles_given(triangles, what, function):
+    if triangles is not None:
+        raise ValueError(f"{function}(): {what} already holds its triangles; "
+                         f"do not pass a triangles argument with it")
+
+
+def from_delaunator(coords, triangles, *, flip: bool = True):
+    """Convert delaunator's flat arrays into ``(points, triangles)`` for :func:`verify.check`.
+
+    ``coords`` is the flat ``[x0, y0, x1, y1, ...]`` sequence given to
+    delaunator, ``triangles`` its flat ``triangles`` output (three vertex
+    indices per triangle).  delaunator's triangles are clockwise with the y
+    axis pointing up, so by default the last two vertices of each triangle are
+    swapped to give the counterclockwise order :func:`verify.check` expects;
+    ``flip=False`` keeps delaunator's order (then check with
+    ``orientation="cw"``).  Returns a float64 (N, 2) array and an (M, 3)
+    integer array (delaunator's integer type is kept, so no index wraps); raises ``ValueError`` when ``coords`` has odd length or
+    ``triangles`` a length that is not a multiple of 3.
+    """
+    flat = np.asarray(coords)
+    if flat.ndim != 1:
+        raise ValueError(f"from_delaunator(): coords must be a flat sequence [x0, y0, x1, y1, ...], "
+                         f"got shape {flat.shape}")
+    if flat.size % 2:
+        raise ValueError(f"from_delaunator(): coords has odd length {flat.size}; it must hold "
+                         f"x, y pairs")
+    import predicates
+
+    points = predicates.as_coordinate_array("coords", flat.reshape(-1, 2), 2,
+                                            function="from_delaunator")
+    tri = np.asarray(triangles)
+    if tri.ndim != 1:
+        raise ValueError(f"from_delaunator(): triangles must be a flat sequence of vertex indices, "
+                         f"got shape {tri.shape}")
+    if tri.size % 3:
+        raise ValueError(f"from_delaunator(): triangles has length {tri.size}, not a multiple of 3")
+    if tri.size and tri.dtype.kind not in "iu":
+        raise ValueError(f"from_delaunator(): triangles must hold integers, got dtype {tri.dtype}")
+    tri = tri.reshape(-1, 3)
+    if flip:
+        tri = tri[:, [0, 2, 1]]
+    return points, np.ascontiguousarray(tri) if tri.size else np.zeros((0, 3), np.int64)

@@ -1,0 +1,74 @@
+"""Certificates: the facts that let a reader confirm a failure by hand.
+
+Coordinates are given twice, as ``repr`` (the shortest decimal that reads back
+to the same double) and as ``float.hex`` (exact by construction).  Geometric
+verdicts carry the exact determinant from :mod:`predicates.exact`, as a
+reduced fraction ``"numerator/denominator"`` of Python integers, and its sign
+in Shewchuk's convention.
+"""
+
+from __future__ import annotations
+
+import predicates
+from predicates import exact as _exact
+
+__all__ = ["point_record", "orient2d_certificate", "incircle_certificate", "fraction_text"]
+
+_ORIENT_MEANING = {1: "a, b, c turn counterclockwise", -1: "a, b, c turn clockwise",
+                   0: "a, b, c are collinear"}
+_INCIRCLE_MEANING = {1: "d lies strictly inside the circle through a, b, c",
+                     -1: "d lies strictly outside the circle through a, b, c",
+                     0: "d lies exactly on the circle through a, b, c"}
+
+
+def point_record(index: int, xy, role: str | None = None) -> dict:
+    """``{"role", "index", "x", "y", "x_hex", "y_hex"}`` for one input point (exact round trip)."""
+    x, y = float(xy[0]), float(xy[1])
+    rec = {"index": int(index), "x": repr(x), "y": repr(y), "x_hex": x.hex(), "y_hex": y.hex()}
+    if role is not None:
+        rec = {"role": role, **rec}
+    return rec
+
+
+def fraction_text(det_and_shift) -> str:
+    """The exact value ``D / 2**s`` as a reduced ``"numerator/denominator"`` (or an integer)."""
+    num, den = _exact.to_fraction_pair(det_and_shift)
+    return str(num) if den == 1 else f"{num}/{den}"
+
+
+def _sign(d) -> int:
+    return (d > 0) - (d < 0)
+
+
+def orient2d_certificate(points, indices, roles=("a", "b", "c")) -> dict:
+    """Exact orient2d of the points ``indices`` (three row numbers of ``points``).
+
+    The determinant is that of Shewchuk's orient2d: positive iff a, b, c turn
+    counterclockwise.
+    """
+    pts = [points[i] for i in indices]
+    args = [float(v) for p in pts for v in (p[0], p[1])]
+    det = _exact.orient2d_det(*args)
+    sign = _sign(det[0])
+    return {"predicate": "orient2d", "arguments": list(roles),
+            "points": [point_record(i, p, r) for i, p, r in zip(indices, pts, roles)],
+            "sign": sign, "determinant": fraction_text(det), "meaning": _ORIENT_MEANING[sign]}
+
+
+def incircle_certificate(points, indices, roles=("a", "b", "c", "d")) -> dict:
+    """Exact incircle of the points ``indices`` (four row numbers; a, b, c counterclockwise)."""
+    pts = [points[i] for i in indices]
+    args = [float(v) for p in pts for v in (p[0], p[1])]
+    det = _exact.incircle_det(*args)
+    sign = _sign(det[0])
+    return {"predicate": "incircle", "arguments": list(roles),
+            "points": [point_record(i, p, r) for i, p, r in zip(indices, pts, roles)],
+            "sign": sign, "determinant": fraction_text(det), "meaning": _INCIRCLE_MEANING[sign]}
+
+
+def orient2d_sign(points, i, j, k) -> int:
+    """Exact orient2d sign of three rows of ``points`` (through the adaptive predicate)."""
+    a, b, c = points[i], points[j], points[k]
+    s = predicates.orient2d(float(a[0]), float(a[1]), float(b[0]), float(b[1]),
+                            float(c[0]), float(c[1]))
+    return _sign(s)

@@ -1,0 +1,848 @@
+"""The exact, layered checker of a 2-D triangulation.
+
+Checks run in layers, as in CGAL's ``is_valid``; a check runs only when the
+checks it relies on passed (:data:`PREREQUISITES`), otherwise it is listed in
+``report.skipped``.  Every geometric decision is the sign of an exact
+predicate from :mod:`predicates` (vectorized ``orient2d_signs`` and
+``incircle_signs`` on the main path), or an exact comparison of two doubles;
+the combinatorics are numpy sorts and counts, with no Python loop over
+triangles.  Nothing given with the triangles (neighbours, hull lists) is
+trusted or even read.
+
+Why these checks certify a triangulation (the argument the code relies on):
+once ``orientation`` (every triangle strictly counterclockwise) and ``edges``
+(an interior edge is used twice, in opposite directions; every other edge
+once) pass, the triangles form a 2-chain whose boundary is exactly the set of
+boundary edges.  For any point q off the edges, the number of triangles
+containing q equals the winding number of that boundary around q.  ``hull``
+then proves that the boundary is one convex polygon traversed once
+counterclockwise, so every point of the polygon is covered exactly once: the
+triangles tile it without overlap.  Hence every vertex lies in the polygon, no
+vertex lies inside a boundary edge, and only points that are *not* vertices
+need testing against the hull.  ``coverage`` makes every distinct point a
+vertex, and ``delaunay`` (every interior edge locally Delaunay) then gives the
+Delaunay property globally (Delaunay's lemma).
+"""
+
+from __future__ import annotations
+
+import numbers
+import time
+
+import numpy as np
+
+import predicates
+
+from .adapters import resolve
+from .certificates import (
+    incircle_certificate, orient2d_certificate, point_record,
+)
+from .report import CHECKS, Failure, Report
+
+__all__ = ["check", "assert_valid", "PREREQUISITES", "FAILURE_CAP"]
+
+FAILURE_CAP = 20
+
+PREREQUISITES = {
+    "input": (),
+    "orientation": ("input",),
+    "edges": ("input",),
+    "vertices": ("orientation", "edges"),
+    "coverage": ("input",),
+    "hull": ("orientation", "edges", "vertices"),
+    "euler": ("edges",),
+    "delaunay": ("orientation", "edges"),
+}
+
+_ORIENTATIONS = ("ccw", "cw", "auto")
+_NEEDS_TRIANGLES = ("orientation", "edges", "vertices", "hull", "euler", "delaunay")
+
+
+# --------------------------------------------------------------------------- public API
+
+def check(points, triangles=None, *, orientation: str = "ccw", strict: bool = False,
+          failure_cap: int = FAILURE_CAP) -> Report:
+    """Decide exactly whether ``triangles`` is a valid Delaunay triangulation of ``points``.
+
+    ``points``: (N, 2) real array-like; ``triangles``: (M, 3) integer
+    array-like of row indices into ``points``, each triangle counterclockwise
+    (Shewchuk's convention, y axis up).  Instead of the two arrays, ``points``
+    may be a ``scipy.spatial.Delaunay`` object, a
+    ``matplotlib.tri.Triangulation`` or the dict returned by
+    ``triangle.triangulate`` (then omit ``triangles``); for delaunator's flat
+    arrays use :func:`verify.from_delaunator` first.
+
+    ``orientation``: ``"ccw"`` (default) requires counterclockwise triangles,
+    ``"cw"`` clockwise ones, ``"auto"`` accepts either as long as all
+    triangles agree (mixed orientation always fails).  ``strict=True`` rejects
+    cocircular ties (an interior edge whose opposite vertex lies exactly on
+    the circumcircle), which are otherwise accepted and counted.
+    ``failure_cap``: at most this many failures are listed per check, the
+    rest are counted in ``report.omitted``.
+
+    The checks (names in :data:`verify.CHECKS`): ``input`` (indices in range,
+    no vertex repeated within a triangle, finite coordinates), ``orientation``,
+    ``edges``, ``vertices`` (one fan per vertex, winding once), ``coverage``
+    (every distinct point is a vertex; unused points only as exact
+    duplicates), ``hull`` (the boundary is the convex hull, traversed once),
+    ``euler`` (disk topology, M = 2(V - 1) - K), ``delaunay`` (every interior
+    edge locally Delaunay).  No triangles at all is valid exactly when the
+    distinct points are collinear or fewer than three.
+
+    Returns a :class:`verify.Report`.  Raises ``ValueError`` for malformed
+    arguments (wrong shapes, non-numeric data, non-integer indices, unknown
+    options); bad *content* (an index out of range, a repeated vertex, a
+    non-finite coordinate) is reported as an ``input`` failure instead.
+    """
+    if orientation not in _ORIENTATIONS:
+        raise ValueError(f"verify.check(): orientation must be one of {_ORIENTATIONS}, "
+                         f"got {orientation!r}")
+    if not isinstance(strict, (bool, np.bool_)):
+        raise ValueError(f"verify.check(): strict must be True or False, got {strict!r}")
+    if isinstance(failure_cap, bool) or not isinstance(failure_cap, (int, np.integer)) \
+            or failure_cap < 1:
+        raise ValueError(f"verify.check(): failure_cap must be a positive integer, "
+                         f"got {failure_cap!r}")
+    source = resolve(points, triangles)
+    pts = source.points
+    if isinstance(pts, (list, tuple)) and len(pts) == 0:
+        pts = np.zeros((0, 2))
+    pts = predicates.as_coordinate_array("points", pts, 2, function="verify.check")
+    tris, bad_index = _as_triangles(source.triangles, pts.shape[0])
+    ctx = _Context(pts, tris, bad_index, source, orientation, bool(strict))
+    sink = _Sink(int(failure_cap))
+    report = Report()
+    report.stats.update(points=ctx.n, triangles=ctx.m, source=source.kind)
+    seconds = report.stats.setdefault("seconds", {})
+    runners = {"input": _check_input, "orientation": _check_orientation, "edges": _check_edges,
+               "vertices": _check_vertices, "coverage": _check_coverage, "hull": _check_hull,
+               "euler": _check_euler, "delaunay": _check_delaunay}
+    passed = set()
+    total = time.perf_counter()
+    for name in CHECKS:
+        not_passed = [p for p in PREREQUISITES[name] if p not in passed]
+        if not_passed:
+            report.skipped[name] = f"needs {', '.join(not_passed)} to pass"
+            continue
+        if ctx.m == 0 and name in _NEEDS_TRIANGLES:
+            report.skipped[name] = "no triangles"
+            passed.add(name)   # vacuously true; what empty input must satisfy is in coverage
+            continue
+        start = time.perf_counter()
+        before = sink.count(name)
+        runners[name](ctx, sink, report.stats)
+        seconds[name] = time.perf_counter() - start
+        if sink.count(name) == before:
+            passed.add(name)
+            report.passed.append(name)
+    seconds["total"] = time.perf_counter() - total
+    report.failures = sink.failures
+    report.omitted = dict(sink.omitted)
+    return report
+
+
+def assert_valid(points, triangles=None, **kwargs) -> Report:
+    """Like :func:`check`, but raise ``AssertionError`` with the readable report when invalid.
+
+    Meant for other projects' test suites: ``verify.assert_valid(points, triangles)``.
+    Returns the report when valid.  Keyword arguments are those of :func:`check`.
+    """
+    report = check(points, triangles, **kwargs)
+    if not report.ok:
+        raise AssertionError("triangulation is not valid:\n" + report.format_text())
+    return report
+
+
+# --------------------------------------------------------------------------- argument handling
+
+def _as_triangles(value, n: int):
+    """Return ``(triangles int64 (M, 3), bad_index bool (M, 3) or None)``.
+
+    Raises ``ValueError`` for data that cannot be indices at all; entries that
+    are integers but out of range are flagged in ``bad_index`` (replaced by 0)
+    so that the ``input`` check can report them.
+    """
+    try:
+        raw = np.asarray(value)
+    except Exception as exc:   # ragged nested lists and the like
+        raise ValueError(f"verify.check(): argument triangles is not an array of indices: "
+                         f"{exc}") from exc
+    if raw.shape in ((0,), (0, 3)):
+        return np.zeros((0, 3), dtype=np.int64), None
+    if raw.ndim != 2 or raw.shape[1] != 3:
+        raise ValueError(f"verify.check(): argument triangles must have shape (M, 3), "
+                         f"got {raw.shape}")
+    kind = raw.dtype.kind
+    if kind == "O":
+        rows = raw.tolist()
+        flat = [x for row in rows for x in row]
+        if all(isinstance(x, numbers.Integral) and not isinstance(x, bool) for x in flat):
+            # Python ints may exceed 64 bits: compare them before any conversion.
+            bad = np.array([[not 0 <= int(x) < n for x in row] for row in rows], dtype=bool)
+            arr = np.array([[int(x) if 0 <= int(x) < n else 0 for x in row] for row in rows],
+                           dtype=np.int64).reshape(-1, 3)
+            return arr, (bad if bad.any() else None)
+        if not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in flat):
+            odd = next(x for x in flat if not isinstance(x, numbers.Real) or isinstance(x, bool))
+            raise ValueError(f"verify.check(): argument triangles must hold integer indices, "
+                             f"got {type(odd).__name__} {odd!r}")
+        raw = np.array([[float(x) for x in row] for row in rows], dtype=np.float64)
+        kind = "f"
+    if kind == "f":
+        integral = np.isfinite(raw) & (raw == np.floor(raw))
+        if not integral.all():
+            row = int(np.argwhere(~integral)[0][0])
+            raise ValueError(f"verify.check(): argument triangles, row {row}: {raw[row].tolist()} "
+                             f"holds a value that is not an integer index")
+    elif kind not in "iu":
+        raise ValueError(f"verify.check(): argument triangles must hold integer indices, "
+                         f"got dtype {raw.dtype}")
+    bad = (raw < 0) | (raw >= n)
+    if bad.any():
+        return np.ascontiguousarray(np.where(bad, 0, raw), dtype=np.int64), bad
+    return np.ascontiguousarray(raw, dtype=np.int64), None
+
+
+class _Sink:
+    """Collects failures, keeping at most ``cap`` per check and counting the rest."""
+
+    def __init__(self, cap: int):
+        self.cap = cap
+        self.failures: list[Failure] = []
+        self.omitted: dict[str, int] = {}
+        self._counts: dict[str, int] = {}
+
+    def count(self, check: str) -> int:
+        return self._counts.get(check, 0) + self.omitted.get(check, 0)
+
+    def many(self, check: str, items, make) -> None:
+        """Record ``make(item)`` for the first items that fit under the cap; count the rest."""
+        items = list(items) if not isinstance(items, np.ndarray) else items
+        room = max(self.cap - self._counts.get(check, 0), 0)
+        for item in items[:room]:
+            self.add(check, *make(item))
+        extra = len(items) - min(room, len(items))
+        if extra:
+            self.omitted[check] = self.omitted.get(check, 0) + extra
+
+    def add(self, check: str, message: str, indices=None, certificate=None) -> None:
+        if self._counts.get(check, 0) >= self.cap:
+            self.omitted[check] = self.omitted.get(check, 0) + 1
+            return
+        self._counts[check] = self._counts.get(check, 0) + 1
+        self.failures.append(Failure(check, message, indices or {}, certificate or {}))
+
+
+class _Context:
+    """Arrays shared between the checks, computed once."""
+
+    def __init__(self, points, triangles, bad_index, source, orientation, strict):
+        self.P = points
+        self.T = triangles             # becomes counterclockwise after the orientation check
+        self.T_given = triangles       # as given, for messages
+        self.bad_index = bad_index
+        self.source = source
+        self.orientation = orientation
+        self.strict = strict
+        self.n = points.shape[0]
+        self.m = triangles.shape[0]
+        self.corners = None            # (A, B, C) coordinates of each triangle's vertices
+        self.used = None               # bool (n,): vertex of some triangle
+        self.missing = np.zeros(0, dtype=np.int64)   # unused points that duplicate no vertex
+        self.half = None               # half-edge tables, set by the edges check
+
+    def corner_coords(self):
+        if self.corners is None:
+            self.corners = tuple(self.P.take(self.T[:, j], axis=0) for j in range(3))
+        return self.corners
+
+    def used_mask(self):
+        if self.used is None:
+            self.used = np.bincount(self.T.ravel(), minlength=self.n) > 0
+        return self.used
+
+    def tri(self, t) -> list:
+        return [int(v) for v in self.T_given[int(t)]]
+
+    def pt(self, i, role=None) -> dict:
+        return point_record(int(i), self.P[int(i)], role)
+
+
+# --------------------------------------------------------------------------- input
+
+def _check_input(ctx, sink, stats):
+    nonfinite = np.flatnonzero(~np.isfinite(ctx.P).all(axis=1))
+    sink.many("input", nonfinite, lambda i: (
+        f"point {i} has a non-finite coordinate ({ctx.P[i, 0]!r}, {ctx.P[i, 1]!r})",
+        {"points": [int(i)]}, {"points": [ctx.pt(i)]}))
+    if ctx.bad_index is not None:
+        raw = np.asarray(ctx.source.triangles)
+        rows = np.flatnonzero(ctx.bad_index.any(axis=1))
+
+        def out_of_range(t):
+            given = [int(v) if float(v) == int(v) else v for v in raw[t].tolist()]
+            wrong = [given[j] for j in range(3) if ctx.bad_index[t, j]]
+            return (f"triangle {t} {tuple(given)} refers to point"
+                    f"{'s' if len(wrong) > 1 else ''} {', '.join(map(str, wrong))}, but point "
+                    f"indices run from 0 to {ctx.n - 1}",
+                    {"triangles": [int(t)]}, {"triangle": given, "points_available": ctx.n})
+        sink.many("input", rows, out_of_range)
+    T = ctx.T
+    repeated = (T[:, 0] == T[:, 1]) | (T[:, 1] == T[:, 2]) | (T[:, 0] == T[:, 2])
+    if ctx.bad_index is not None:
+        repeated &= ~ctx.bad_index.any(axis=1)
+    rows = np.flatnonzero(repeated)
+
+    def repeat(t):
+        tri = ctx.tri(t)
+        dup = next(v for v in tri if tri.count(v) > 1)
+        return (f"triangle {t} {tuple(tri)} repeats vertex {dup}",
+                {"triangles": [int(t)], "points": [dup]}, {"triangle": tri})
+    sink.many("input", rows, repeat)
+
+
+# --------------------------------------------------------------------------- orientation
+
+def _check_orientation(ctx, sink, stats):
+    A, B, C = ctx.corner_coords()
+    signs = predicates.orient2d_signs(A, B, C)
+    pos = int(np.count_nonzero(signs > 0))
+    neg = int(np.count_nonzero(signs < 0))
+    zero = ctx.m - pos - neg
+    if ctx.orientation == "auto":
+        expected = -1 if neg > pos else 1
+    else:
+        expected = 1 if ctx.orientation == "ccw" else -1
+    stats["orientation"] = "counterclockwise" if expected > 0 else "clockwise"
+    stats["zero_area_triangles"] = zero
+    want, other = ("counterclockwise", "clockwise") if expected > 0 else ("clockwise",
+                                                                          "counterclockwise")
+    agree = pos if expected > 0 else neg
+    sink.many("orientation", np.flatnonzero(signs == 0), lambda t: (
+        f"triangle {t} {tuple(ctx.tri(t))} has zero area: its vertices are collinear",
+        {"triangles": [int(t)]}, orient2d_certificate(ctx.P, ctx.tri(t))))
+    why = {"ccw": "orientation='ccw' was asked for",
+           "cw": "orientation='cw' was asked for",
+           "auto": f"{agree} of {ctx.m} triangles are {want} and orientation='auto' never "
+                   f"accepts mixed orientation"}[ctx.orientation]
+    sink.many("orientation", np.flatnonzero(signs == -expected), lambda t: (
+        f"triangle {t} {tuple(ctx.tri(t))} is {other}, but {why}",
+        {"triangles": [int(t)]}, orient2d_certificate(ctx.P, ctx.tri(t))))
+    if expected < 0:
+        # From here on every triangle is handled counterclockwise.
+        ctx.T = np.ascontiguousarray(ctx.T[:, [0, 2, 1]])
+        ctx.corners = (A, C, B)
+        ctx.used = None
+
+
+# --------------------------------------------------------------------------- edges
+
+class _HalfEdges:
+    """Half-edge tables: half-edge h = 3 t + e runs from T[t, e] to T[t, (e + 1) % 3]."""
+
+    def __init__(self, origin, dest, opposite, pairs1, pairs2, boundary, n_edges):
+        self.origin = origin       # int64 (3M,)
+        self.dest = dest
+        self.opposite = opposite   # the third vertex of the half-edge's triangle
+        self.pairs1 = pairs1       # interior edges: half-edges pairs1[i], pairs2[i] are twins
+        self.pairs2 = pairs2
+        self.boundary = boundary   # half-edges used by one triangle only
+        self.n_edges = n_edges     # distinct undirected edges
+
+
+def _sorted_edge_keys(lo, hi, n):
+    """Return ``(keys, halfedge_ids)`` sorted by the undirected edge key ``lo * n + hi``.
+
+    Ties are in increasing half-edge id.  When the key and the id fit in 64
+    bits together, one packed ``np.sort`` does it (much faster than argsort).
+    """
+    count = lo.shape[0]
+    id_bits = max(int(count - 1).bit_length(), 1)
+    if n > 0 and (n * n - 1).bit_length() + id_bits <= 64:
+        packed = lo.astype(np.uint64)
+        packed *= np.uint64(n)
+        packed += hi.astype(np.uint64)
+        packed <<= np.uint64(id_bits)
+        packed |= np.arange(count, dtype=np.uint64)
+        packed.sort()
+        ids = (packed & np.uint64((1 << id_bits) - 1)).astype(np.int64)
+        packed >>= np.uint64(id_bits)
+        return packed, ids
+    if n * n < 2 ** 63:
+        keys = lo * n + hi
+        ids = np.argsort(keys, kind="stable")
+        return keys[ids], ids
+    ids = np.lexsort((hi, lo))   # very large n: two keys, still exact
+    keys = np.stack([lo[ids], hi[ids]], axis=1)
+    return keys, ids
+
+
+def _check_edges(ctx, sink, stats):
+    T = ctx.T
+    origin = T.ravel()
+    dest = np.ascontiguousarray(T[:, [1, 2, 0]]).ravel()
+    opposite = np.ascontiguousarray(T[:, [2, 0, 1]]).ravel()
+    forward = origin < dest
+    lo = np.where(forward, origin, dest)
+    hi = np.where(forward, dest, origin)
+    keys, ids = _sorted_edge_keys(lo, hi, ctx.n)
+    del lo, hi
+    count = ids.shape[0]
+    if keys.ndim == 1:
+        new = keys[1:] != keys[:-1]
+    else:
+        new = (keys[1:] != keys[:-1]).any(axis=1)
+    starts = np.flatnonzero(np.concatenate(([True], new)))
+    del new, keys
+    sizes = np.diff(np.append(starts, count))
+    pair_starts = starts[sizes == 2]
+    h1 = ids[pair_starts]
+    h2 = ids[pair_starts + 1]
+    same_way = forward[h1] == forward[h2]
+    boundary = ids[starts[sizes == 1]]
+    crowded = starts[sizes > 2]
+
+    def over_used(s):
+        group = ids[s:s + sizes[np.searchsorted(starts, s)]]
+        tris = sorted({int(h) // 3 for h in group})
+        u, v = int(origin[group[0]]), int(dest[group[0]])
+        return (f"edge ({min(u, v)}, {max(u, v)}) is used by {len(group)} triangle sides "
+                f"(triangles {', '.join(map(str, tris))}); an edge belongs to one or two triangles",
+                {"triangles": tris, "points": [min(u, v), max(u, v)]},
+                {"edge": [min(u, v), max(u, v)], "triangles": {t: ctx.tri(t) for t in tris}})
+    sink.many("edges", crowded, over_used)
+
+    bad_pairs = np.flatnonzero(same_way)
+
+    def same_direction(i):
+        a, b = int(h1[i]), int(h2[i])
+        u, v = int(origin[a]), int(dest[a])
+        ta, tb = a // 3, b // 3
+        identical = sorted(ctx.tri(ta)) == sorted(ctx.tri(tb))
+        why = ("they are the same triangle listed twice" if identical else
+               "neighbouring triangles must traverse their common edge in opposite directions")
+        return (f"triangles {ta} and {tb} both traverse edge ({u}, {v}) from {u} to {v}: {why}",
+                {"triangles": [ta, tb], "points": [u, v]},
+                {"edge_directed": [u, v], "triangles": {ta: ctx.tri(ta), tb: ctx.tri(tb)}})
+    sink.many("edges", bad_pairs, same_direction)
+
+    good = ~same_way
+    ctx.half = _HalfEdges(origin, dest, opposite, h1[good], h2[good], boundary, starts.shape[0])
+    stats["edges"] = int(starts.shape[0])
+    stats["interior_edges"] = int(np.count_nonzero(good))
+    stats["boundary_edges"] = int(boundary.shape[0])
+
+
+# --------------------------------------------------------------------------- vertices
+
+def _upper(px, py, qx, qy):
+    """Exact: direction q - p points into the half-open upper half-plane, angle in [0, pi)."""
+    return (qy > py) | ((qy == py) & (qx > px))
+
+
+def _angle_less(P, v, q, p):
+    """Exact, vectorized: angle of q - v < angle of p - v, angles measured in [0, 2 pi)."""
+    vx, vy = P[v, 0], P[v, 1]
+    uq = _upper(vx, vy, P[q, 0], P[q, 1])
+    up = _upper(vx, vy, P[p, 0], P[p, 1])
+    turn = predicates.orient2d_signs(P[v], P[p], P[q])
+    return (uq & ~up) | ((uq == up) & (turn < 0))
+
+
+def _check_vertices(ctx, sink, stats):
+    # With every triangle counterclockwise, the corner of triangle (v, a, b) at v is a
+    # wedge swept counterclockwise from a to b through less than pi.  The wedges that
+    # cross the ray from v in direction +x are those turning from the lower half-plane
+    # into the upper one: their number is how many times the fan winds around v.
+    A, B, C = ctx.corner_coords()
+    T, P, n = ctx.T, ctx.P, ctx.n
+    uAB = _upper(A[:, 0], A[:, 1], B[:, 0], B[:, 1])
+    uBC = _upper(B[:, 0], B[:, 1], C[:, 0], C[:, 1])
+    uAC = _upper(A[:, 0], A[:, 1], C[:, 0], C[:, 1])
+    wrap_a = ~uAB & uAC
+    wrap_b = ~uBC & ~uAB
+    wrap_c = uAC & ~uBC
+    del uAB, uBC, uAC
+    wraps = (np.bincount(T[wrap_a, 0], minlength=n) + np.bincount(T[wrap_b, 1], minlength=n)
+             + np.bincount(T[wrap_c, 2], minlength=n))
+    half = ctx.half
+    b_from = half.origin[half.boundary]
+    b_to = half.dest[half.boundary]
+    fans_open = np.bincount(b_from, minlength=n)   # one boundary edge leaves v per open fan
+    used = ctx.used_mask()
+
+    def triangles_at(v):
+        return np.flatnonzero((T == v).any(axis=1))
+
+    def crossing(v):
+        hits = np.concatenate([np.flatnonzero(wrap_a & (T[:, 0] == v)),
+                               np.flatnonzero(wrap_b & (T[:, 1] == v)),
+                               np.flatnonzero(wrap_c & (T[:, 2] == v))])
+        return sorted(int(t) for t in hits)
+
+    bowties = np.flatnonzero(fans_open > 1)
+
+    def bowtie(v):
+        out = sorted(int(w) for w in b_to[b_from == v])
+        ts = triangles_at(v)
+        return (f"vertex {v} is shared by {fans_open[v]} separate fans of triangles (a bow-tie): "
+                f"{fans_open[v]} boundary edges leave it, to {', '.join(map(str, out))}",
+                {"points": [int(v)], "triangles": ts[:50].tolist()},
+                {"points": [ctx.pt(v)], "boundary_edges_from_vertex": [[int(v), w] for w in out],
+                 "triangles": {int(t): ctx.tri(t) for t in ts[:12]}})
+    sink.many("vertices", bowties, bowtie)
+
+    interior = np.flatnonzero(used & (fans_open == 0) & (wraps != 1))
+
+    def wound(v):
+        ts = triangles_at(v)
+        return (f"the {ts.size} triangles around interior vertex {v} wind {wraps[v]} times around "
+                f"it (several fans, or a star that wraps more than once), not once",
+                {"points": [int(v)], "triangles": ts[:50].tolist()},
+                {"points": [ctx.pt(v)], "winding": int(wraps[v]),
+                 "triangles_crossing_ray_+x": crossing(v),
+                 "rule": "a triangle (v, a, b) crosses the ray from v towards +x when a - v points "
+                         "into the lower half-plane and b - v into the upper one (exact coordinate "
+                         "comparisons; upper means dy > 0, or dy = 0 and dx > 0)"})
+    sink.many("vertices", interior, wound)
+
+    # A vertex on the boundary has one open fan, from w0 (boundary edge v -> w0) round
+    # to wk (boundary edge wk -> v).  Its winding must be that of a sweep < 2 pi.
+    one = fans_open == 1
+    single = np.flatnonzero(one[b_from])
+    bv = b_from[single]
+    w0 = b_to[single]
+    pred = np.full(n, -1, dtype=np.int64)
+    pred[b_to] = b_from
+    wk = pred[bv]
+    expected = _angle_less(P, bv, wk, w0).astype(np.int64)
+    bad = np.flatnonzero(wraps[bv] != expected)
+
+    def boundary_wound(i):
+        v = int(bv[i])
+        ts = triangles_at(v)
+        return (f"the fan of triangles at boundary vertex {v} (from {int(w0[i])} round to "
+                f"{int(wk[i])}) turns through more than a full turn or contains a closed fan",
+                {"points": [v], "triangles": ts[:50].tolist()},
+                {"points": [ctx.pt(v), ctx.pt(w0[i], "first neighbour"),
+                            ctx.pt(wk[i], "last neighbour")],
+                 "winding_crossings": int(wraps[v]), "expected_crossings": int(expected[i]),
+                 "triangles_crossing_ray_+x": crossing(v)})
+    sink.many("vertices", bad, boundary_wound)
+    stats["vertices_used"] = int(np.count_nonzero(used))
+
+
+# --------------------------------------------------------------------------- coverage
+
+def _as_complex(xy):
+    """Pack (x, y) rows into complex numbers, which numpy sorts lexicographically (exact)."""
+    z = np.empty(xy.shape[0], dtype=np.complex128)
+    z.real = xy[:, 0]
+    z.imag = xy[:, 1]
+    return z
+
+
+def _check_coverage(ctx, sink, stats):
+    P, n = ctx.P, ctx.n
+    if ctx.m == 0:
+        _check_empty(ctx, sink, stats)
+        return
+    used = ctx.used_mask()
+    unused = np.flatnonzero(~used)
+    duplicates = np.zeros(0, dtype=np.int64)
+    if unused.size:
+        vertices = np.sort(_as_complex(P[used]))
+        query = _as_complex(P[unused])
+        at = np.minimum(np.searchsorted(vertices, query), vertices.size - 1)
+        is_dup = vertices[at] == query
+        duplicates = unused[is_dup]
+        ctx.missing = unused[~is_dup]
+    stats["unused_points"] = int(unused.size)
+    stats["duplicate_points"] = int(duplicates.size)
+    coplanar = ctx.source.coplanar
+
+    def missing(i):
+        i = int(i)
+        note, cert = "", {"points": [ctx.pt(i)]}
+        if i in coplanar:
+            simplex, vertex = coplanar[i]
+            note = (f"; scipy's Delaunay lists it as coplanar (nearest vertex {vertex}, "
+                    f"simplex {simplex})")
+            cert["scipy_coplanar"] = {"nearest_simplex": simplex, "nearest_vertex": vertex}
+        return (f"point {i} ({P[i, 0]!r}, {P[i, 1]!r}) is not a vertex of any triangle and is not "
+                f"an exact duplicate of one{note}", {"points": [i]}, cert)
+    sink.many("coverage", ctx.missing, missing)
+
+
+def _check_empty(ctx, sink, stats):
+    """No triangles: valid iff the distinct points are fewer than three or collinear."""
+    P = ctx.P
+    stats["unused_points"] = ctx.n
+    if ctx.n < 3:
+        return
+    differs = np.flatnonzero((P[:, 0] != P[0, 0]) | (P[:, 1] != P[0, 1]))
+    if differs.size == 0:
+        return
+    j = int(differs[0])
+    signs = predicates.orient2d_signs(np.broadcast_to(P[0], P.shape), np.broadcast_to(P[j], P.shape),
+                                      P)
+    off = np.flatnonzero(signs != 0)
+    if off.size == 0:
+        return
+    k = int(off[0])
+    sink.add("coverage", f"there are no triangles, but the points are not collinear "
+                         f"(points 0, {j}, {k} span a triangle), so they must be triangulated",
+             {"points": [0, j, k]}, orient2d_certificate(P, [0, j, k]))
+
+
+# --------------------------------------------------------------------------- hull
+
+def _cmp(x, y):
+    """Exact elementwise sign of x - y, by comparison (no subtraction)."""
+    return (x > y).astype(np.int8) - (x < y).astype(np.int8)
+
+
+def _count_cycles(succ_local):
+    """Number of cycles of a permutation (array of successors), by pointer doubling."""
+    labels = np.arange(succ_local.size)
+    nxt = succ_local.copy()
+    while True:
+        new = np.minimum(labels, labels[nxt])
+        nxt = nxt[nxt]
+        if np.array_equal(new, labels):
+            break
+        labels = new
+    return int(np.count_nonzero(labels == np.arange(labels.size)))
+
+
+def _check_hull(ctx, sink, stats):
+    P, n, half = ctx.P, ctx.n, ctx.half
+    b_from = half.origin[half.boundary]
+    b_to = half.dest[half.boundary]
+    k = b_from.shape[0]
+    stats["hull_vertices"] = int(k)
+    pred = np.full(n, -1, dtype=np.int64)
+    pred[b_to] = b_from
+    u, v, w = pred[b_from], b_from, b_to
+    turn = predicates.orient2d_signs(P[u], P[v], P[w])
+    # A straight turn must go on forward; comparing coordinates is exact.
+    sx1, sx2 = _cmp(P[v, 0], P[u, 0]), _cmp(P[w, 0], P[v, 0])
+    sy1, sy2 = _cmp(P[v, 1], P[u, 1]), _cmp(P[w, 1], P[v, 1])
+    backwards = (turn == 0) & ((sx1 != sx2) | (sy1 != sy2))
+    right = np.flatnonzero(turn < 0)
+    sink.many("hull", right, lambda i: (
+        f"the boundary turns right at vertex {v[i]} (from {u[i]} to {w[i]}): it is not convex, so "
+        f"it is not the convex hull (a reflex boundary vertex, or a hole)",
+        {"points": [int(u[i]), int(v[i]), int(w[i])]},
+        orient2d_certificate(P, [u[i], v[i], w[i]])))
+    sink.many("hull", np.flatnonzero(backwards), lambda i: (
+        f"the boundary doubles back at vertex {v[i]} (from {u[i]} to {w[i]}, collinear)",
+        {"points": [int(u[i]), int(v[i]), int(w[i])]},
+        orient2d_certificate(P, [u[i], v[i], w[i]])))
+    # Winding: left or straight turns, so the edge direction sweeps counterclockwise; it
+    # passes angle 0 exactly where it turns from the lower half-plane into the upper one.
+    wraps = int(np.count_nonzero(~_upper(P[u, 0], P[u, 1], P[v, 0], P[v, 1])
+                                 & _upper(P[v, 0], P[v, 1], P[w, 0], P[w, 1])))
+    convex = right.size == 0 and not backwards.any()
+    if convex and wraps == 1:
+        # Each left-turning cycle winds at least once: one winding means one cycle.
+        cycle = _walk_cycle(b_from, b_to, n)
+        _check_points_against_hull(ctx, sink, cycle)
+        return
+    local = np.full(n, -1, dtype=np.int64)
+    local[b_from] = np.arange(k)
+    cycles = _count_cycles(local[b_to])
+    if cycles != 1:
+        firsts = _cycle_samples(b_from, b_to, n, limit=5)
+        sink.add("hull", f"the {k} boundary edges form {cycles} closed cycles, not one (a hole, or "
+                         f"pieces meeting at a vertex)",
+                 {"points": [c[0] for c in firsts]},
+                 {"cycles": cycles, "cycle_lengths_and_first_vertices":
+                     [[len(c), c[:8]] for c in firsts]})
+    elif convex:
+        sink.add("hull", f"the boundary turns left everywhere but winds {wraps} times around the "
+                         f"triangulation, not once",
+                 {"points": [int(b_from[0])]}, {"windings": wraps, "boundary_vertices": int(k)})
+
+
+def _walk_cycle(b_from, b_to, n):
+    """The boundary cycle's vertices in order (one cycle known to exist)."""
+    succ = np.full(n, -1, dtype=np.int64)
+    succ[b_from] = b_to
+    succ_list = succ.tolist()
+    start = int(b_from[0])
+    order = [start]
+    nxt = succ_list[start]
+    while nxt != start:
+        order.append(nxt)
+        nxt = succ_list[nxt]
+    return np.array(order, dtype=np.int64)
+
+
+def _cycle_samples(b_from, b_to, n, limit):
+    succ = dict(zip(b_from.tolist(), b_to.tolist()))
+    seen, cycles = set(), []
+    for s in b_from.tolist():
+        if s in seen:
+            continue
+        c, x = [], s
+        while x not in seen:
+            seen.add(x)
+            c.append(x)
+            x = succ[x]
+        cycles.append(c)
+    cycles.sort(key=len, reverse=True)
+    return cycles[:limit]
+
+
+def hull_position(P, cycle, queries):
+    """Locate the points ``queries`` (indices) relative to the convex polygon ``cycle``.
+
+    ``cycle``: vertex indices of a convex polygon of positive area, in
+    counterclockwise order (straight vertices allowed).  Returns
+    ``(status, edge_from, edge_to)`` arrays: status -1 strictly outside (strictly
+    right of edge ``edge_from -> edge_to``), 0 on the boundary at a vertex's
+    coordinates, 1 strictly inside that boundary edge, 2 strictly inside the
+    polygon (edge entries -1).  Exact: orient2d signs and coordinate comparisons.
+    O((len(queries)) log len(cycle)).
+    """
+    k = cycle.size
+    cx, cy = P[cycle, 0], P[cycle, 1]
+    order = np.lexsort((cy, cx))
+    i0, i1 = int(order[0]), int(order[-1])      # lexicographic min and max of (x, y)
+    cyc = np.roll(cycle, -i0)
+    j = (i1 - i0) % k
+    lower = cyc[:j + 1]                          # lexmin -> lexmax, x non-decreasing
+    upper = np.append(cyc[j:], cyc[0])[::-1]     # lexmin -> lexmax along the top
+    xmin, xmax = P[lower[0], 0], P[lower[-1], 0]
+    # Drop the vertical parts at the ends: lower may rise at xmax, upper at xmin.
+    lower_nv = lower[:int(np.argmax(P[lower, 0] == xmax)) + 1]
+    at_min = np.flatnonzero(P[upper, 0] == xmin)
+    upper_nv = upper[int(at_min[-1]):]
+    q = np.asarray(queries, dtype=np.int64)
+    qx, qy = P[q, 0], P[q, 1]
+    nq = q.size
+    status = np.full(nq, 2, dtype=np.int64)
+    e_from = np.full(nq, -1, dtype=np.int64)
+    e_to = np.full(nq, -1, dtype=np.int64)
+
+    def chain_edge(chain, reverse):
+        xs = P[chain, 0]
+        i = np.clip(np.searchsorted(xs, qx, side="right") - 1, 0, chain.size - 2)
+        a, b = chain[i], chain[i + 1]
+        return (b, a) if reverse else (a, b)
+
+    inside_x = (qx >= xmin) & (qx <= xmax)
+    for chain, reverse in ((lower_nv, False), (upper_nv, True)):
+        a, b = chain_edge(chain, reverse)
+        s = predicates.orient2d_signs(P[a], P[b], P[q])
+        out = inside_x & (s < 0) & (status != -1)
+        status[out], e_from[out], e_to[out] = -1, a[out], b[out]
+        on = inside_x & (s == 0) & (status == 2)
+        status[on], e_from[on], e_to[on] = 1, a[on], b[on]
+    # Outside the x-range: one of the two edges at the extreme vertex has q strictly right.
+    for mask, pos in ((qx < xmin, 0), (qx > xmax, j)):
+        if not mask.any():
+            continue
+        at = np.flatnonzero(mask)
+        v = cyc[pos]
+        for a, b in ((cyc[pos - 1], v), (v, cyc[(pos + 1) % k])):
+            s = predicates.orient2d_signs(np.broadcast_to(P[a], (at.size, 2)),
+                                          np.broadcast_to(P[b], (at.size, 2)), P[q[at]])
+            hit = at[(s < 0) & (status[at] != -1)]
+            status[hit], e_from[hit], e_to[hit] = -1, a, b
+    # Vertical boundary parts at xmin / xmax: on them a point is on the boundary.
+    for xv, verts in ((xmin, upper[:int(at_min[-1]) + 1]),
+                      (xmax, lower[int(np.argmax(P[lower, 0] == xmax)):])):
+        if verts.size < 2:
+            continue
+        ys = P[verts, 1]                         # increasing along both lists
+        sel = np.flatnonzero((qx == xv) & (qy > ys[0]) & (qy < ys[-1]) & (status == 2))
+        if sel.size:
+            i = np.searchsorted(ys, qy[sel], side="right") - 1
+            status[sel] = 1
+            e_from[sel], e_to[sel] = verts[i], verts[i + 1]
+    # Boundary points at a vertex's very coordinates are vertex duplicates, not edge interiors.
+    on = np.flatnonzero(status == 1)
+    if on.size:
+        at_vertex = (((qx[on] == P[e_from[on], 0]) & (qy[on] == P[e_from[on], 1]))
+                     | ((qx[on] == P[e_to[on], 0]) & (qy[on] == P[e_to[on], 1])))
+        status[on[at_vertex]] = 0
+    return status, e_from, e_to
+
+
+def _check_points_against_hull(ctx, sink, cycle):
+    q = ctx.missing
+    if q.size == 0:
+        return
+    P = ctx.P
+    status, e_from, e_to = hull_position(P, cycle, q)
+    sink.many("hull", np.flatnonzero(status == -1), lambda i: (
+        f"point {q[i]} lies strictly outside boundary edge ({e_from[i]}, {e_to[i]}): the boundary "
+        f"is not the convex hull of the points",
+        {"points": [int(q[i]), int(e_from[i]), int(e_to[i])]},
+        orient2d_certificate(P, [e_from[i], e_to[i], q[i]])))
+    sink.many("hull", np.flatnonzero(status == 1), lambda i: (
+        f"point {q[i]} lies strictly inside boundary edge ({e_from[i]}, {e_to[i]}) but is not a "
+        f"vertex there",
+        {"points": [int(q[i]), int(e_from[i]), int(e_to[i])]},
+        orient2d_certificate(P, [e_from[i], e_to[i], q[i]])))
+
+
+# --------------------------------------------------------------------------- euler
+
+def _check_euler(ctx, sink, stats):
+    half = ctx.half
+    used = ctx.used_mask()
+    V = int(np.count_nonzero(used))
+    E = int(half.n_edges)
+    F = ctx.m
+    K = int(np.unique(half.origin[half.boundary]).size)
+    chi = V - E + F
+    stats["euler_characteristic"] = chi
+    stats["boundary_vertices"] = K
+    if chi != 1:
+        sink.add("euler", f"V - E + F = {V} - {E} + {F} = {chi}, but a triangulated disk has Euler "
+                          f"characteristic 1 (holes or separate pieces lower it)",
+                 {}, {"V": V, "E": E, "F": F, "characteristic": chi})
+    if F != 2 * (V - 1) - K:
+        sink.add("euler", f"{F} triangles, but a triangulation of {V} vertices of which {K} lie on "
+                          f"the boundary has 2(V - 1) - K = {2 * (V - 1) - K}",
+                 {}, {"V": V, "K": K, "F": F, "expected_F": 2 * (V - 1) - K})
+
+
+# --------------------------------------------------------------------------- delaunay
+
+def _check_delaunay(ctx, sink, stats):
+    half, P = ctx.half, ctx.P
+    h1, h2 = half.pairs1, half.pairs2
+    u = half.origin[h1]
+    v = half.dest[h1]
+    a = half.opposite[h1]
+    b = half.opposite[h2]
+    # Triangle h1 // 3 is (u, v, a), counterclockwise; b is the apex across edge (u, v).
+    signs = predicates.incircle_signs(P.take(u, axis=0), P.take(v, axis=0), P.take(a, axis=0),
+                                      P.take(b, axis=0))
+    violations = np.flatnonzero(signs > 0)
+    ties = np.flatnonzero(signs == 0)
+    stats["cocircular_ties"] = int(ties.size)
+    stats["delaunay_violations"] = int(violations.size)
+
+    def failure(i, tie):
+        t1, t2 = int(h1[i]) // 3, int(h2[i]) // 3
+        ui, vi, ai, bi = int(u[i]), int(v[i]), int(a[i]), int(b[i])
+        cert = incircle_certificate(P, [ui, vi, ai, bi])
+        cert["triangles"] = {t1: ctx.tri(t1), t2: ctx.tri(t2)}
+        cert["edge"] = [ui, vi]
+        if tie:
+            msg = (f"edge ({ui}, {vi}) between triangles {t1} and {t2} is a cocircular tie: point "
+                   f"{bi} lies exactly on the circumcircle of triangle {t1} ({ui}, {vi}, {ai}) "
+                   f"(strict=True rejects ties)")
+        else:
+            msg = (f"edge ({ui}, {vi}) between triangles {t1} and {t2} is not locally Delaunay: "
+                   f"point {bi} lies strictly inside the circumcircle of triangle {t1} "
+                   f"({ui}, {vi}, {ai})")
+        return msg, {"triangles": [t1, t2], "points": [ui, vi, ai, bi]}, cert
+    sink.many("delaunay", violations, lambda i: failure(i, False))
+    if ctx.strict:
+        sink.many("delaunay", ties, lambda i: failure(i, True))
