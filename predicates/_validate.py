@@ -27,6 +27,8 @@ def check_scalars(name: str, args) -> list[float]:
     integers too large to be represented exactly, naming the argument.
     """
     names = _ARG_NAMES[name]
+    if len(args) == len(names) and all(type(v) is float for v in args) and all(map(math.isfinite, args)):
+        return list(args)       # the common case, checked in C
     if len(args) != len(names):
         raise ValueError(
             f"{name}() takes {len(names)} coordinates ({', '.join(names)}), got {len(args)}")

@@ -125,26 +125,27 @@ def _exact_stage(name, values):
     return _float_of(det), "exact"
 
 
-_FORMULA = {"orient2d": _exact._orient2d, "incircle": _exact._incircle,
-            "orient3d": _exact._orient3d, "insphere": _exact._insphere}
-_DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
-
-
 def _integer_stage(name, values):
     """The exact determinant on Python integers (every finite double, no range limit).
 
     Each double is ``n / 2**k``; scaling all coordinates to the common
     denominator is exact, and the determinant is homogeneous, so the sign is
     that of the integer result.  CPython's integers are C code: for the
-    degree-3 to degree-5 predicates this costs 3-6 us, where the float
-    expansion stages B-D cost 30-300 us in Python (see ``staged``).
+    degree-3 to degree-5 predicates this costs a few microseconds, where the
+    float expansion stages B-D cost 30-300 us in Python (see ``staged``).
     """
+    form, dim = _exact.DIFFERENCE_FORMS[name]
     ratios = [v.as_integer_ratio() for v in values]
-    shifts = [d.bit_length() - 1 for _, d in ratios]
+    shifts = [d.bit_length() for _, d in ratios]
     top = max(shifts)
     ints = [n << (top - k) for (n, _), k in zip(ratios, shifts)]
+    base = ints[-dim:]
+    diffs = [x - base[i % dim] for i, x in enumerate(ints[:-dim])]
     _COUNTS[name]["exact"] += 1
-    return _float_of((_FORMULA[name](*ints), _DEGREE[name] * top)), "exact"
+    return _float_of((form(*diffs), _DEGREE[name] * (top - 1))), "exact"
+
+
+_DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
 
 
 # --------------------------------------------------------------------------- orient2d
@@ -376,23 +377,7 @@ def _orient3d_slow(args):
 
 # --------------------------------------------------------------------------- insphere
 
-def _insphere_formula(aex, aey, aez, bex, bey, bez, cex, cey, cez, dex, dey, dez):
-    """The insphere determinant in the differences to e, for floats or expansions."""
-    ab = aex * bey - bex * aey
-    bc = bex * cey - cex * bey
-    cd = cex * dey - dex * cey
-    da = dex * aey - aex * dey
-    ac = aex * cey - cex * aey
-    bd = bex * dey - dex * bey
-    abc = aez * bc - bez * ac + cez * ab
-    bcd = bez * cd - cez * bd + dez * bc
-    cda = cez * da + dez * ac + aez * cd
-    dab = dez * ab + aez * bd + bez * da
-    alift = aex * aex + aey * aey + aez * aez
-    blift = bex * bex + bey * bey + bez * bez
-    clift = cex * cex + cey * cey + cez * cez
-    dlift = dex * dex + dey * dey + dez * dez
-    return (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
+_insphere_formula = _exact._insphere_d   # the determinant in the differences to e
 
 
 def _insphere_filter(values):

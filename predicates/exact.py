@@ -36,33 +36,27 @@ def _sign(x) -> int:
     return (x > 0) - (x < 0)
 
 
-def _orient2d(ax, ay, bx, by, cx, cy):
-    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+# The determinants in difference form: each argument is a coordinate minus the
+# same coordinate of the last point.  Written for any exact number type (mpz,
+# Python int, numpy object arrays of ints, expansions).
+
+def _orient2d_d(acx, acy, bcx, bcy):
+    return acx * bcy - acy * bcx
 
 
-def _orient3d(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
-    adx, ady, adz = ax - dx, ay - dy, az - dz
-    bdx, bdy, bdz = bx - dx, by - dy, bz - dz
-    cdx, cdy, cdz = cx - dx, cy - dy, cz - dz
-    return (adx * (bdy * cdz - bdz * cdy)
-            + bdx * (cdy * adz - cdz * ady)
-            + cdx * (ady * bdz - adz * bdy))
-
-
-def _incircle(ax, ay, bx, by, cx, cy, dx, dy):
-    adx, ady = ax - dx, ay - dy
-    bdx, bdy = bx - dx, by - dy
-    cdx, cdy = cx - dx, cy - dy
+def _incircle_d(adx, ady, bdx, bdy, cdx, cdy):
     return ((adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
             + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
             + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady))
 
 
-def _insphere(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez):
-    aex, aey, aez = ax - ex, ay - ey, az - ez
-    bex, bey, bez = bx - ex, by - ey, bz - ez
-    cex, cey, cez = cx - ex, cy - ey, cz - ez
-    dex, dey, dez = dx - ex, dy - ey, dz - ez
+def _orient3d_d(adx, ady, adz, bdx, bdy, bdz, cdx, cdy, cdz):
+    return (adx * (bdy * cdz - bdz * cdy)
+            + bdx * (cdy * adz - cdz * ady)
+            + cdx * (ady * bdz - adz * bdy))
+
+
+def _insphere_d(aex, aey, aez, bex, bey, bez, cex, cey, cez, dex, dey, dez):
     ab = aex * bey - bex * aey
     bc = bex * cey - cex * bey
     cd = cex * dey - dex * cey
@@ -78,6 +72,26 @@ def _insphere(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez):
     clift = cex * cex + cey * cey + cez * cez
     dlift = dex * dex + dey * dey + dez * dez
     return (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
+
+
+DIFFERENCE_FORMS = {"orient2d": (_orient2d_d, 2), "incircle": (_incircle_d, 2),
+                    "orient3d": (_orient3d_d, 3), "insphere": (_insphere_d, 3)}
+
+
+def _from_points(name):
+    form, dim = DIFFERENCE_FORMS[name]
+
+    def formula(*coords):
+        base = coords[-dim:]
+        return form(*[c - base[i % dim] for i, c in enumerate(coords[:-dim])])
+    formula.__name__ = f"_{name}"
+    return formula
+
+
+_orient2d = _from_points("orient2d")
+_incircle = _from_points("incircle")
+_orient3d = _from_points("orient3d")
+_insphere = _from_points("insphere")
 
 
 # Degrees of the determinants in the coordinates: the value computed on the

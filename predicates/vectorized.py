@@ -12,9 +12,11 @@ Stages (each vectorized; no Python loop per element):
            those differences were, in float expansion arithmetic;
 ``exact``  the determinant of the rows the earlier stages left undecided, on
            integers: each double is ``m * 2**e`` with an integer m, every row
-           is brought to its own smallest exponent and evaluated with Python
-           integers held in numpy object arrays.  Exact for every finite
-           double, subnormals and near-overflow values included.
+           is brought to its own smallest exponent; where a row's exponents
+           span at most 9 bits the determinant is evaluated in int64 digit
+           arithmetic (``limbs``), otherwise on Python integers held in numpy
+           object arrays.  Exact for every finite double, subnormals and
+           near-overflow values included.
 
 Non-finite entries make the filter defer, and every deferred row is checked,
 so a NaN or an infinity raises ``ValueError`` naming the argument and the row
@@ -31,6 +33,7 @@ from .bounds import (
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
+from .limbs import Limbs
 
 __all__ = ["orient2d_signs", "incircle_signs", "orient3d_signs", "insphere_signs", "StageStats",
            "CHUNK_ROWS"]
@@ -82,29 +85,45 @@ def _check_finite(function, names, coords, rows):
 
 # --------------------------------------------------------------------------- exact stage
 
-def _scaled_object_ints(block):
-    """Return an object array of Python ints and per-row shifts for float64 ``block`` (M, k).
+def _exact_signs(name, block):
+    """Exact signs of predicate ``name`` on the rows of ``block`` (M, k * dim) float64,
+    the last ``dim`` columns being the point the others are differenced against.
 
-    Row i of the result times ``2**shift[i]`` equals row i of ``block`` exactly.
+    Every double is ``m * 2**e`` with an integer ``m`` of at most 53 bits.  Each
+    row is scaled to its own smallest exponent, which makes every coordinate an
+    integer.  Where a row's exponents span at most 9 bits those integers stay
+    below 2**62 and the differences are taken in int64; other rows take them
+    on Python integers.  The determinant itself is evaluated on Python integers
+    in object arrays (products outgrow int64 at once).
     """
+    if block.shape[0] == 0:
+        return np.zeros(0, dtype=np.int8)
+    form, dim = _exact_formulas.DIFFERENCE_FORMS[name]
     mantissa, exponent = np.frexp(block)
     ints = (mantissa * 9007199254740992.0).astype(np.int64)          # exact: |m| < 1, 53 bits
-    exponent = exponent.astype(np.int64) - 53
+    exponent = exponent.astype(np.int64)
     nonzero = ints != 0
-    row_min = np.where(nonzero, exponent, np.iinfo(np.int64).max).min(axis=1)
-    row_min = np.where(row_min == np.iinfo(np.int64).max, 0, row_min)
-    shift = np.where(nonzero, exponent - row_min[:, None], 0)
-    return np.left_shift(ints.astype(object), shift), row_min
-
-
-def _exact_signs(formula, columns_block):
-    """Exact signs of ``formula`` on the rows of ``columns_block`` (M, k) float64."""
-    if columns_block.shape[0] == 0:
-        return np.zeros(0, dtype=np.int8)
-    ints, _ = _scaled_object_ints(columns_block)
-    det = formula(*[ints[:, j] for j in range(ints.shape[1])])
-    det = np.asarray(det, dtype=object)
-    return ((det > 0).astype(np.int8) - (det < 0).astype(np.int8))
+    big = np.iinfo(np.int64).max
+    row_min = np.where(nonzero, exponent, big).min(axis=1)
+    row_max = np.where(nonzero, exponent, -big).max(axis=1)
+    shift = np.where(nonzero, exponent - np.where(row_min == big, 0, row_min)[:, None], 0)
+    narrow = (row_max - row_min) <= 9            # includes all-zero rows (max < min)
+    out = np.empty(block.shape[0], dtype=np.int8)
+    repeats = (block.shape[1] - dim) // dim
+    if narrow.any():
+        # int64 differences (|d| < 2**63), then base-2**24 digit arithmetic
+        scaled = np.left_shift(ints[narrow], shift[narrow])
+        d = scaled[:, :-dim] - np.tile(scaled[:, -dim:], (1, repeats))
+        columns = [Limbs.from_int64(col, max(1, int(np.abs(col).max()).bit_length()))
+                   for col in d.T]
+        out[narrow] = form(*columns).sign()
+    wide = ~narrow
+    if wide.any():
+        scaled = np.left_shift(ints[wide].astype(object), shift[wide])
+        d = scaled[:, :-dim] - np.tile(scaled[:, -dim:], (1, repeats))
+        det = np.asarray(form(*[d[:, j] for j in range(d.shape[1])]), dtype=object)
+        out[wide] = (det > 0).astype(np.int8) - (det < 0).astype(np.int8)
+    return out
 
 
 # --------------------------------------------------------------------------- orient2d
@@ -233,7 +252,7 @@ def orient2d_signs(a, b, c, *, stats: StageStats | None = None) -> np.ndarray:
         out[rows[decided]] = signs[decided]
         rest = ~decided
         block = np.concatenate([sa[rest], sb[rest], sc[rest]], axis=1)
-        out[rows[rest]] = _exact_signs(_exact_formulas._orient2d, block)
+        out[rows[rest]] = _exact_signs("orient2d", block)
         if stats is not None:
             stats.add("B", int(decided.sum()))
             stats.add("exact", int(rest.sum()))
@@ -315,7 +334,7 @@ def incircle_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
     if rows.size:
         _check_finite("incircle_signs", names, (a, b, c, d), rows)
         block = np.concatenate([a[rows], b[rows], c[rows], d[rows]], axis=1)
-        out[rows] = _exact_signs(_exact_formulas._incircle, block)
+        out[rows] = _exact_signs("incircle", block)
         if stats is not None:
             stats.add("exact", rows.size)
     return out
@@ -368,7 +387,7 @@ def orient3d_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
     if rows.size:
         _check_finite("orient3d_signs", names, (a, b, c, d), rows)
         block = np.concatenate([a[rows], b[rows], c[rows], d[rows]], axis=1)
-        out[rows] = _exact_signs(_exact_formulas._orient3d, block)
+        out[rows] = _exact_signs("orient3d", block)
         if stats is not None:
             stats.add("exact", rows.size)
     return out
@@ -444,7 +463,7 @@ def insphere_signs(a, b, c, d, e, *, stats: StageStats | None = None) -> np.ndar
     if rows.size:
         _check_finite("insphere_signs", names, (a, b, c, d, e), rows)
         block = np.concatenate([a[rows], b[rows], c[rows], d[rows], e[rows]], axis=1)
-        out[rows] = _exact_signs(_exact_formulas._insphere, block)
+        out[rows] = _exact_signs("insphere", block)
         if stats is not None:
             stats.add("exact", rows.size)
     return out

@@ -116,3 +116,19 @@ def test_integer_and_list_inputs():
     got = P.orient2d_signs([[0, 0], [0, 0]], [[1, 0], [1, 1]], [[0, 1], [2, 2]])
     assert got.tolist() == [1, 0]
     assert P.orient2d_signs(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2))).shape == (0,)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 62), st.integers(0, 2 ** 32), st.sampled_from(["incircle", "insphere", "orient3d", "orient2d"]))
+def test_limb_arithmetic_matches_python_integers(bits, seed, name):
+    """The int64 digit arithmetic against Python integers on the same difference forms."""
+    from predicates.limbs import Limbs
+    form, dim = E.DIFFERENCE_FORMS[name]
+    k = {"orient2d": 4, "incircle": 6, "orient3d": 9, "insphere": 12}[name]
+    rng = np.random.default_rng(seed)
+    cols = [rng.integers(-(2 ** bits), 2 ** bits, 64, dtype=np.int64) for _ in range(k)]
+    cols[1][::3] = cols[0][::3]          # force some exact degeneracies
+    got = form(*[Limbs.from_int64(c, bits + 1) for c in cols]).sign()
+    want = [(v > 0) - (v < 0) for v in
+            (form(*[int(c[i]) for c in cols]) for i in range(64))]
+    assert got.tolist() == want
