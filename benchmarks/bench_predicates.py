@@ -1,0 +1,313 @@
+#!/usr/bin/env python
+"""Benchmark the predicates against the issue's targets, every ratio measured in this run.
+
+[1] vectorized ``orient2d_signs``/``incircle_signs`` on uniform random input
+    against a plain chunked numpy float determinant (same chunk size):
+    target at most 2x;
+[2] the same on hard input that the float filter cannot decide (near-collinear
+    triples; four points rounded onto a circle), per element, against the
+    scalar predicates called per element: target at least 5x faster; the stage
+    mix of both paths is printed (StageStats for the vectorized one);
+[3] scalar ``predicates.orient2d``/``incircle`` against a plain Python float
+    determinant (``predicates.naive``), on random input (target at most 2x)
+    and on hard input (reported only);
+with ``pyrobust_predicates`` on the same inputs for context.
+
+Timings are the best of ``--repeat`` runs with ``time.perf_counter``; scalar
+calls are driven by ``itertools.starmap`` so loop overhead is the same small
+amount for every function.  Exit status 0, or 1 with ``--strict`` when a target
+is missed.  Run through the driver: ``python benchmarks/run.py predicates --quick``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import itertools
+import platform
+import sys
+import time
+
+import numpy as np
+
+import predicates
+import predicates.naive
+
+try:
+    import pyrobust_predicates
+except ImportError:      # context only; the targets do not depend on it
+    pyrobust_predicates = None
+
+try:
+    from predicates.vectorized import CHUNK_ROWS
+except ImportError:
+    CHUNK_ROWS = 1 << 13
+
+FULL = {"n_vector": 10_000_000, "n_hard": 50_000, "n_scalar": 300_000, "n_scalar_hard": 10_000}
+QUICK = {"n_vector": 1_000_000, "n_hard": 5_000, "n_scalar": 50_000, "n_scalar_hard": 2_000}
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="bench_predicates", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true",
+                        help=f"small sizes ({QUICK['n_vector']:,} vectorized rows instead of {FULL['n_vector']:,})")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts (default 3)")
+    parser.add_argument("--seed", type=int, default=20240601, help="seed of the input generator")
+    parser.add_argument("--n-vector", type=int, help="rows for the vectorized uniform benchmark")
+    parser.add_argument("--n-hard", type=int, help="rows for the vectorized hard-input benchmark")
+    parser.add_argument("--n-scalar", type=int, help="calls for the scalar random-input benchmark")
+    parser.add_argument("--n-scalar-hard", type=int, help="calls for the scalar hard-input benchmark")
+    parser.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
+    args = parser.parse_args(argv)
+    sizes = QUICK if args.quick else FULL
+    for key, default in sizes.items():
+        if getattr(args, key) is None:
+            setattr(args, key, default)
+        if getattr(args, key) < 1:
+            parser.error(f"--{key.replace('_', '-')} must be at least 1")
+    if args.repeat < 1:
+        parser.error("--repeat must be at least 1")
+    return args
+
+
+# --------------------------------------------------------------------------- measuring
+
+def best_of(repeat: int, function):
+    """Run ``function()`` ``repeat`` times; return (best seconds, last result)."""
+    best, result = float("inf"), None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = function()
+        best = min(best, time.perf_counter() - start)
+    return best, result
+
+
+def per_call(repeat: int, function, rows) -> float:
+    """Best seconds per call of ``function(*row)`` over ``rows``."""
+    drain = collections.deque
+    seconds, _ = best_of(repeat, lambda: drain(itertools.starmap(function, rows), maxlen=0))
+    return seconds / len(rows)
+
+
+def columns(table: np.ndarray, dim: int) -> list[np.ndarray]:
+    """Split an (N, k*dim) array of flat coordinates into k C-contiguous (N, dim) point arrays."""
+    return [np.ascontiguousarray(table[:, i:i + dim]) for i in range(0, table.shape[1], dim)]
+
+
+def verdict(ok: bool) -> str:
+    return "PASS" if ok else "FAIL"
+
+
+def print_table(title: str, header: list[str], rows: list[list[str]]) -> None:
+    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
+    print(title)
+    print("  ".join(h.ljust(w) if i < 2 else h.rjust(w) for i, (h, w) in enumerate(zip(header, widths))))
+    print("  ".join("-" * w for w in widths))
+    for row in rows:
+        print("  ".join(str(x).ljust(w) if i < 2 else str(x).rjust(w) for i, (x, w) in enumerate(zip(row, widths))))
+    print()
+
+
+# --------------------------------------------------------------------------- plain baselines
+
+def plain_orient2d_signs(a, b, c):
+    """The plain float orient2d sign over chunks of CHUNK_ROWS rows: the baseline of [1]."""
+    n = a.shape[0]
+    out = np.empty(n, dtype=np.int8)
+    for s in range(0, n, CHUNK_ROWS):
+        e = s + CHUNK_ROWS
+        cx, cy = c[s:e, 0], c[s:e, 1]
+        det = (a[s:e, 0] - cx) * (b[s:e, 1] - cy) - (a[s:e, 1] - cy) * (b[s:e, 0] - cx)
+        out[s:e] = np.sign(det)
+    return out
+
+
+def plain_incircle_signs(a, b, c, d):
+    """The plain float incircle sign over chunks of CHUNK_ROWS rows: the baseline of [1]."""
+    n = a.shape[0]
+    out = np.empty(n, dtype=np.int8)
+    for s in range(0, n, CHUNK_ROWS):
+        e = s + CHUNK_ROWS
+        dx, dy = d[s:e, 0], d[s:e, 1]
+        adx, ady = a[s:e, 0] - dx, a[s:e, 1] - dy
+        bdx, bdy = b[s:e, 0] - dx, b[s:e, 1] - dy
+        cdx, cdy = c[s:e, 0] - dx, c[s:e, 1] - dy
+        det = ((adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+               + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+               + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady))
+        out[s:e] = np.sign(det)
+    return out
+
+
+PLAIN_VECTOR = {"orient2d": plain_orient2d_signs, "incircle": plain_incircle_signs}
+POINTS = {"orient2d": 3, "incircle": 4}
+
+
+# --------------------------------------------------------------------------- hard inputs
+
+def near_collinear_candidates(rng, n):
+    """Triples (a, b, c) with c = a + t (b - a) rounded: collinear up to rounding."""
+    a = rng.random((n, 2))
+    b = rng.random((n, 2))
+    t = rng.random((n, 1))
+    c = a + t * (b - a)
+    return np.concatenate([a, b, c], axis=1)
+
+
+def cocircular_candidates(rng, n):
+    """Four points of a random circle, each rounded to doubles."""
+    center = rng.uniform(-1.0, 1.0, (n, 1, 2))
+    radius = rng.uniform(0.5, 2.0, (n, 1, 1))
+    angle = rng.uniform(0.0, 2 * np.pi, (n, 4, 1))
+    pts = center + radius * np.concatenate([np.cos(angle), np.sin(angle)], axis=2)
+    return pts.reshape(n, 8)
+
+
+def undecided_rows(predicate: str, make, rng, need: int):
+    """``need`` rows the float filter cannot decide, checked one by one with ``*_stage``.
+
+    Returns (array of flat rows, Counter of the scalar stages that decided them).
+    """
+    staged = getattr(predicates, f"{predicate}_stage")
+    kept, stages = [], collections.Counter()
+    while len(kept) < need:
+        for row in make(rng, max(1024, need)).tolist():
+            _, stage = staged(*row)
+            if stage != "A":
+                kept.append(row)
+                stages[stage] += 1
+                if len(kept) == need:
+                    break
+    return np.array(kept, dtype=np.float64), stages
+
+
+HARD = {"orient2d": ("near-collinear", near_collinear_candidates),
+        "incircle": ("rounded cocircular", cocircular_candidates)}
+
+
+def stage_text(counts, order) -> str:
+    return "/".join(str(counts.get(s, 0)) for s in order)
+
+
+# --------------------------------------------------------------------------- the benchmarks
+
+def bench_vector_uniform(args, rng, failures, scalar_inputs):
+    rows = []
+    for predicate in ("orient2d", "incircle"):
+        table = rng.random((args.n_vector, 2 * POINTS[predicate]))
+        scalar_inputs[predicate] = [tuple(r) for r in table[:args.n_scalar].tolist()]
+        pts = columns(table, 2)
+        del table
+        ours_fn = getattr(predicates, f"{predicate}_signs")
+        plain_fn = PLAIN_VECTOR[predicate]
+        with np.errstate(all="ignore"):
+            t_plain, plain_signs = best_of(args.repeat, lambda: plain_fn(*pts))
+        t_ours, our_signs = best_of(args.repeat, lambda: ours_fn(*pts))
+        stats = predicates.StageStats()
+        ours_fn(*pts, stats=stats)
+        ratio = t_ours / t_plain
+        ok = ratio <= 2.0
+        if not ok:
+            failures.append(f"[1] vectorized {predicate} uniform: {ratio:.2f}x > 2x")
+        rows.append([predicate, f"{args.n_vector:,}", f"{t_ours:.3f}", f"{t_plain:.3f}", f"{ratio:.2f}x",
+                     "<= 2x", verdict(ok), stage_text(stats.counts, ("A", "B", "exact")),
+                     int(np.count_nonzero(our_signs != plain_signs))])
+        del pts, plain_signs, our_signs
+    print_table("[1] vectorized signs, uniform random input in [0, 1)^2: exact signs vs plain chunked "
+                f"numpy float determinant ({CHUNK_ROWS} rows per chunk)",
+                ["predicate", "rows", "ours s", "plain s", "ratio", "target", "result",
+                 "stages A/B/exact", "float signs differing"], rows)
+
+
+def bench_hard(args, rng, failures, hard_inputs):
+    rows = []
+    for predicate in ("orient2d", "incircle"):
+        label, make = HARD[predicate]
+        need = max(args.n_hard, args.n_scalar_hard)
+        table, scalar_stages = undecided_rows(predicate, make, rng, need)
+        hard_inputs[predicate] = ([tuple(r) for r in table[:args.n_scalar_hard].tolist()], scalar_stages)
+        vec_table = table[:args.n_hard]
+        pts = columns(vec_table, 2)
+        ours_fn = getattr(predicates, f"{predicate}_signs")
+        stats = predicates.StageStats()
+        signs = ours_fn(*pts, stats=stats)
+        t_vec, _ = best_of(args.repeat, lambda: ours_fn(*pts))
+        scalar_rows = hard_inputs[predicate][0]
+        t_scalar = per_call(args.repeat, getattr(predicates, predicate), scalar_rows)
+        vec_us = t_vec / len(vec_table) * 1e6
+        scalar_us = t_scalar * 1e6
+        speedup = scalar_us / vec_us
+        ok = speedup >= 5.0 and stats.counts.get("A", 0) == 0
+        if not ok:
+            failures.append(f"[2] hard {predicate}: vectorized only {speedup:.1f}x faster per element"
+                            if speedup < 5.0 else f"[2] hard {predicate}: the filter decided some rows")
+        scalar_signs = [(v > 0) - (v < 0) for v in
+                        itertools.starmap(getattr(predicates, predicate), vec_table[:2000].tolist())]
+        disagree = int(np.count_nonzero(signs[:2000] != np.array(scalar_signs, dtype=np.int8)))
+        pyro = "-"
+        if pyrobust_predicates is not None:
+            pyro = f"{per_call(args.repeat, getattr(pyrobust_predicates, predicate), scalar_rows) * 1e6:.2f}"
+        n_stage_rows = sum(scalar_stages.values())
+        rows.append([predicate, label, f"{len(vec_table):,}", stage_text(stats.counts, ("A", "B", "exact")),
+                     stage_text(scalar_stages, predicates.STAGES) + f" of {n_stage_rows:,}",
+                     f"{vec_us:.3f}", f"{scalar_us:.3f}", f"{speedup:.1f}x", ">= 5x", verdict(ok),
+                     pyro, disagree])
+    print_table("[2] hard input, every row undecided by the float filter: vectorized vs scalar, "
+                "microseconds per element",
+                ["predicate", "input", "rows", "vector stages A/B/exact",
+                 f"scalar stages {'/'.join(predicates.STAGES)}", "vector us", "scalar us", "speedup", "target",
+                 "result", "pyrobust us", "vector!=scalar"], rows)
+
+
+def bench_scalar(args, failures, scalar_inputs, hard_inputs):
+    rows = []
+    for kind in ("random", "hard"):
+        for predicate in ("orient2d", "incircle"):
+            inputs = scalar_inputs[predicate] if kind == "random" else hard_inputs[predicate][0]
+            t_ours = per_call(args.repeat, getattr(predicates, predicate), inputs)
+            t_plain = per_call(args.repeat, getattr(predicates.naive, predicate), inputs)
+            ratio = t_ours / t_plain
+            if kind == "random":
+                target, ok = "<= 2x", ratio <= 2.0
+                result = verdict(ok)
+                if not ok:
+                    failures.append(f"[3] scalar {predicate} random: {ratio:.2f}x > 2x")
+            else:
+                target, result = "report", "-"
+            pyro, pyro_ratio = "-", "-"
+            if pyrobust_predicates is not None:
+                t_pyro = per_call(args.repeat, getattr(pyrobust_predicates, predicate), inputs)
+                pyro, pyro_ratio = f"{t_pyro * 1e6:.3f}", f"{t_pyro / t_plain:.2f}x"
+            rows.append([predicate, kind, f"{len(inputs):,}", f"{t_ours * 1e6:.3f}", f"{t_plain * 1e6:.3f}",
+                         f"{ratio:.2f}x", target, result, pyro, pyro_ratio])
+    print_table("[3] scalar predicates vs a plain Python float determinant (predicates.naive), "
+                "microseconds per call",
+                ["predicate", "input", "calls", "ours us", "plain us", "ratio", "target", "result",
+                 "pyrobust us", "pyrobust/plain"], rows)
+
+
+def main(argv=None) -> int:
+    """Run the three benchmarks and print their tables; see the module docstring."""
+    args = parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    print(f"predicates benchmark: best of {args.repeat} runs (time.perf_counter); Python "
+          f"{platform.python_version()}, numpy {np.__version__}, "
+          f"pyrobust_predicates {'installed' if pyrobust_predicates else 'not installed'}; "
+          f"seed {args.seed}{'; --quick sizes' if args.quick else ''}\n")
+    failures: list[str] = []
+    scalar_inputs: dict = {}
+    hard_inputs: dict = {}
+    bench_vector_uniform(args, rng, failures, scalar_inputs)
+    bench_hard(args, rng, failures, hard_inputs)
+    bench_scalar(args, failures, scalar_inputs, hard_inputs)
+    if failures:
+        print("targets missed:")
+        for f in failures:
+            print(f"  {f}")
+    else:
+        print("all targets met")
+    return 1 if failures and args.strict else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
