@@ -1,0 +1,59 @@
+"""The public entry point :func:`delaunay` dispatching to the triangulators."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import dc, incremental
+from ._common import Triangulation, all_collinear, canonical_triangles, degenerate_result, prepare, \
+    rotate_hull
+
+METHODS = ("dc", "incremental")
+
+
+def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
+    """Exact Delaunay triangulation of ``points``.
+
+    ``points``: array-like of shape (n, 2) of finite reals (every finite double is
+    valid, subnormal and near-overflow values included).
+    ``method``: ``"dc"`` (Guibas-Stolfi divide and conquer on a quad-edge
+    structure, alternating cuts) or ``"incremental"`` (randomized insertion with
+    flips).  Both return the same triangulation.
+    ``seed``: only changes the incremental method's insertion order, never the result.
+
+    Every decision is an exact predicate sign.  Cocircular ties are broken by a
+    symbolic perturbation that depends only on the coordinates (the point of
+    higher lexicographic rank is lifted more), so the triangle set, as
+    triangles of coordinates, is the same for both methods and every input order.
+    Exact duplicates are merged (see ``Triangulation.duplicates``); fewer than
+    three distinct points or collinear points give no triangles and a hull
+    ordered along the line.
+
+    Raises ``ValueError`` naming the problem (and the row) for a wrong shape,
+    non-numeric data, NaN or infinite coordinates, or an unknown method.
+    """
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"delaunay(): method must be one of {', '.join(repr(m) for m in METHODS)}, "
+                         f"got {method!r}")
+    prep = prepare(points, "delaunay")
+    if all_collinear(prep.xs, prep.ys):
+        return degenerate_result(prep, method)
+    if method == "dc":
+        frame_keys = _quarter_turn_ranks(prep.xs, prep.ys)
+        org, onext, oprev, hull_edge = dc.build(prep.xs, prep.ys, frame_keys)
+        ranked, hull = dc.extract(org, onext, oprev, hull_edge)
+    else:
+        vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
+        ranked, hull = incremental.extract(vert, twin, inf)
+    triangles = canonical_triangles(ranked, prep.original)
+    hull = prep.original[np.asarray(rotate_hull(hull), dtype=np.int64)]
+    return Triangulation(prep.points, triangles, hull, prep.duplicates, method)
+
+
+def _quarter_turn_ranks(xs: list, ys: list) -> list:
+    """Rank of each point in the order (y, -x): lexicographic order after a quarter turn
+    (x, y) -> (y, -x), the frame of the divide and conquer's horizontal cuts."""
+    order = np.lexsort((-np.asarray(xs), np.asarray(ys)))
+    ranks = np.empty(len(order), dtype=np.int64)
+    ranks[order] = np.arange(len(order))
+    return ranks.tolist()

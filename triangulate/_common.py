@@ -1,0 +1,175 @@
+"""Shared machinery of the triangulators: input checking, lexicographic ranks, the
+symbolically perturbed InCircle, and assembly of the result.
+
+Internally every triangulator works on the *distinct* points relabelled by
+lexicographic rank (sorted by x, then y): point ``r`` is the r-th smallest.
+The symbolic perturbation below is defined on those ranks, so every decision
+depends only on the points' coordinates, never on the input order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import predicates
+
+_orient2d = predicates.orient2d
+_incircle = predicates.incircle
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """Validated input relabelled by lexicographic rank.
+
+    ``points``: the validated float64 (n, 2) input, in input order.
+    ``xs``, ``ys``: Python float lists of the distinct points in lexicographic order.
+    ``original``: int64 array, ``original[r]`` is the input index of the point of rank r
+    (the smallest input index among its exact duplicates).
+    ``duplicates``: ``{dropped_input_index: kept_input_index}``.
+    """
+
+    points: np.ndarray
+    xs: list
+    ys: list
+    original: np.ndarray
+    duplicates: dict = field(default_factory=dict)
+
+
+def prepare(points, function: str) -> Prepared:
+    """Validate ``points`` and rank the distinct points lexicographically.
+
+    Raises ``ValueError`` (naming ``function``, the argument and, for NaN or
+    infinite coordinates, the row) on anything that is not a finite (n, 2)
+    array of reals.
+    """
+    arr = predicates.as_coordinate_array("points", points, 2, function=function)
+    row = predicates.first_nonfinite_row(arr)
+    if row is not None:
+        raise ValueError(f"{function}(): argument points, row {row}: {arr[row].tolist()} is not finite "
+                         f"(NaN or infinity); every coordinate must be a finite double")
+    arr.setflags(write=False)
+    n = len(arr)
+    if n == 0:
+        return Prepared(arr, [], [], np.zeros(0, dtype=np.int64), {})
+    # Stable: equal points keep increasing input indices, so a group's first is its smallest.
+    order = np.lexsort((arr[:, 1], arr[:, 0])).astype(np.int64)
+    ranked = arr[order]
+    same = np.zeros(n, dtype=bool)
+    same[1:] = (ranked[1:, 0] == ranked[:-1, 0]) & (ranked[1:, 1] == ranked[:-1, 1])
+    duplicates = {}
+    if same.any():
+        group_start = np.maximum.accumulate(np.where(same, 0, np.arange(n)))
+        dropped = np.flatnonzero(same)
+        duplicates = dict(zip(order[dropped].tolist(), order[group_start[dropped]].tolist()))
+    keep = ~same
+    distinct = ranked[keep]
+    return Prepared(arr, distinct[:, 0].tolist(), distinct[:, 1].tolist(), order[keep], duplicates)
+
+
+def all_collinear(xs: list, ys: list) -> bool:
+    """True when the distinct points (at least two of them) lie on one line (exact test)."""
+    if len(xs) < 3:
+        return True
+    pts = np.column_stack([np.asarray(xs), np.asarray(ys)])
+    first = np.broadcast_to(pts[0], pts.shape)
+    last = np.broadcast_to(pts[-1], pts.shape)   # rank extremes: distinct, so they span the line
+    return not predicates.orient2d_signs(first, last, pts).any()
+
+
+def incircle_sign(a: int, b: int, c: int, d: int, xs: list, ys: list) -> int:
+    """Sign of the symbolically perturbed InCircle of points of rank a, b, c, d.
+
+    Precondition: a, b, c turn counterclockwise (exactly), and all ranks are of
+    distinct points except that d may repeat one of a, b, c.
+
+    The perturbation lifts point r to ``x**2 + y**2 + eps**(N - r)`` for an
+    infinitesimal eps > 0: the higher the lexicographic rank, the larger the lift.
+    The InCircle determinant (rows ``x, y, x**2 + y**2, 1``) is linear in the lift
+    column, so the perturbed determinant is the exact one plus
+    ``sum_i eps_i * C_i`` with cofactors ``C_a = orient(b, c, d)``,
+    ``C_b = -orient(a, c, d)``, ``C_c = orient(a, b, d)``, ``C_d = -orient(a, b, c)``.
+    When the exact determinant is zero the four points are distinct and
+    cocircular, so no three of them are collinear and the cofactor of the
+    highest-ranked point, which dominates, is nonzero.  A repeated point (d equal
+    to a, b or c) gives two equal rows and an exact, unperturbed zero.
+
+    Returns +1 (d inside), -1 (outside) or 0 (only when d repeats a, b or c).
+    """
+    value = _incircle(xs[a], ys[a], xs[b], ys[b], xs[c], ys[c], xs[d], ys[d])
+    if value > 0:
+        return 1
+    if value < 0:
+        return -1
+    if d == a or d == b or d == c:
+        return 0
+    top = max(a, b, c, d)
+    if top == d:
+        return -1                      # -orient(a, b, c) < 0 by the precondition
+    if top == a:
+        cofactor = _orient2d(xs[b], ys[b], xs[c], ys[c], xs[d], ys[d])
+    elif top == b:
+        cofactor = -_orient2d(xs[a], ys[a], xs[c], ys[c], xs[d], ys[d])
+    else:
+        cofactor = _orient2d(xs[a], ys[a], xs[b], ys[b], xs[d], ys[d])
+    if cofactor == 0:
+        raise RuntimeError(f"triangulate: perturbed incircle called on collinear ranks {a, b, c, d}; "
+                           f"this is a bug, please report it with the input")
+    return 1 if cofactor > 0 else -1
+
+
+def canonical_triangles(ranked_triangles, original: np.ndarray) -> np.ndarray:
+    """Map rank triangles to input indices; rotate each to start at its smallest
+    index (keeping it counterclockwise) and sort the rows, so that equal triangle
+    sets give equal arrays."""
+    tri = np.asarray(ranked_triangles, dtype=np.int64).reshape(-1, 3)
+    if len(tri) == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    tri = original[tri]
+    shift = np.argmin(tri, axis=1)
+    rows = np.arange(len(tri))[:, None]
+    tri = tri[rows, (shift[:, None] + np.arange(3)) % 3]
+    return np.ascontiguousarray(tri[np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))])
+
+
+@dataclass(frozen=True)
+class Triangulation:
+    """A Delaunay triangulation.
+
+    ``points``: float64 (n, 2), the validated input as given (read-only).
+    ``triangles``: int64 (m, 3), each counterclockwise, indices into ``points``;
+    rows start at their smallest index and are sorted, so equal triangle sets
+    give equal arrays.
+    ``hull``: int64 (k,), the convex hull counterclockwise from the
+    lexicographically smallest point, collinear boundary points included; for
+    collinear input, the distinct points in lexicographic order (along the line).
+    ``duplicates``: ``{dropped_index: kept_index}`` for exact duplicate points
+    (the kept index is the smallest of its group); dropped points appear in no
+    triangle and not in the hull.
+    ``method``: the algorithm that built it.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    hull: np.ndarray
+    duplicates: dict
+    method: str
+
+    def __repr__(self) -> str:
+        return (f"Triangulation(method={self.method!r}, points={len(self.points)}, "
+                f"triangles={len(self.triangles)}, hull={len(self.hull)}, "
+                f"duplicates={len(self.duplicates)})")
+
+
+def degenerate_result(prep: Prepared, method: str) -> Triangulation:
+    """The result for fewer than three distinct points or collinear points: no
+    triangles, the hull is the distinct points in order along the line."""
+    hull = prep.original.copy()
+    return Triangulation(prep.points, np.zeros((0, 3), dtype=np.int64), hull, prep.duplicates, method)
+
+
+def rotate_hull(ranked_hull) -> list:
+    """Rotate a counterclockwise hull of ranks to start at rank 0 (the lexicographic minimum)."""
+    start = ranked_hull.index(min(ranked_hull))
+    return ranked_hull[start:] + ranked_hull[:start]

@@ -1,0 +1,415 @@
+"""Guibas & Stolfi (1985) divide and conquer on a quad-edge structure in flat lists.
+
+The points arrive distinct and sorted lexicographically (rank order); the
+recursion splits the rank range in halves (vertical cuts, ties in x broken by
+y), triangulates each half and merges them: walk down to the lower common
+tangent, then zip upwards, choosing at each step between the left candidate
+(``lcand``) and the right one (``rcand``) with InCircle after deleting the
+candidates' edges that fail it.
+
+Quad-edge layout (see :mod:`triangulate.quadedge`): directed primal edges come
+in pairs ``e, e ^ 1`` (``sym``); ``org[e]`` is the origin, ``onext[e]`` the next
+edge counterclockwise around the origin and ``oprev[e]`` its inverse.  The dual
+edges are implicit: ``Rot`` of ``e`` has ``Onext`` equal to ``Rot`` of
+``oprev[e]`` reversed, so storing ``oprev`` stores the dual rings, and
+``lnext(e) = oprev[e ^ 1]``, ``rprev(e) = onext[e ^ 1]``.
+
+Every geometric decision is the exact sign of orient2d or of the symbolically
+perturbed incircle (``_common.incircle_sign``).  The hot loops inline the float
+filter of ``predicates.orient2d`` / ``predicates.incircle`` (same formulas, same
+error bounds from ``predicates.bounds``) and call the full predicate whenever
+the filter cannot decide.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import predicates
+from predicates.bounds import INCIRCLE_A, ORIENT2D_A, UNDERFLOW_GUARD
+
+from ._common import incircle_sign
+
+__all__ = ["build"]
+
+
+def build(xs: list, ys: list, frame_keys: list):
+    """Triangulate distinct, lexicographically sorted points (at least two).
+
+    Returns ``(org, onext, oprev, hull_edge)``: the quad-edge lists and the
+    counterclockwise convex hull edge out of the leftmost point (rank 0).
+    Deleted edges have ``org == -1``.
+    """
+    n = len(xs)
+    if n < 2:
+        raise ValueError("dc.build() needs at least two distinct points")
+    org: list = []
+    onext: list = []
+    oprev: list = []
+    orient = predicates.orient2d
+    oa = ORIENT2D_A
+    ia = INCIRCLE_A
+    guard = UNDERFLOW_GUARD
+
+    def ccw(p, q, r):
+        """orient2d(p, q, r) > 0, exactly; the filter is predicates.orient2d's."""
+        px = xs[p]; py = ys[p]; rx = xs[r]; ry = ys[r]
+        left = (px - rx) * (ys[q] - ry)
+        right = (py - ry) * (xs[q] - rx)
+        det = left - right
+        bound = oa * (abs(left) + abs(right)) + guard
+        if det > bound:
+            return True
+        if -det > bound:
+            return False
+        return orient(px, py, xs[q], ys[q], rx, ry) > 0
+
+    def inside(a, b, c, d):
+        """Perturbed incircle(a, b, c, d) > 0 for counterclockwise a, b, c."""
+        dx = xs[d]; dy = ys[d]
+        adx = xs[a] - dx; ady = ys[a] - dy
+        bdx = xs[b] - dx; bdy = ys[b] - dy
+        cdx = xs[c] - dx; cdy = ys[c] - dy
+        bc1 = bdx * cdy; bc2 = cdx * bdy
+        ca1 = cdx * ady; ca2 = adx * cdy
+        ab1 = adx * bdy; ab2 = bdx * ady
+        alift = adx * adx + ady * ady
+        blift = bdx * bdx + bdy * bdy
+        clift = cdx * cdx + cdy * cdy
+        det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
+        p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
+        bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
+                 + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+        if det > bound:
+            return True
+        if -det > bound:
+            return False
+        return incircle_sign(a, b, c, d, xs, ys) > 0
+
+    def make_edge(a, b):
+        e = len(org)
+        org.append(a); org.append(b)
+        onext.append(e); onext.append(e + 1)
+        oprev.append(e); oprev.append(e + 1)
+        return e
+
+    def connect(a, b):
+        """New edge from dest(a) to org(b), left faces of a, new edge and b shared."""
+        e = len(org)
+        x = oprev[a ^ 1]              # lnext(a): the new edge goes right after it around dest(a)
+        xn = onext[x]
+        bn = onext[b]
+        org.append(org[a ^ 1]); org.append(org[b])
+        onext.append(xn); onext.append(bn)
+        oprev.append(x); oprev.append(b)
+        onext[x] = e; oprev[xn] = e
+        onext[b] = e + 1; oprev[bn] = e + 1
+        return e
+
+    def delete(e):
+        n1 = onext[e]; p1 = oprev[e]
+        onext[p1] = n1; oprev[n1] = p1
+        f = e ^ 1
+        n1 = onext[f]; p1 = oprev[f]
+        onext[p1] = n1; oprev[n1] = p1
+        org[e] = -1; org[f] = -1
+
+    key = (list(range(n)), frame_keys)
+    perm = cut_order(n, frame_keys)
+
+    def lowest(e, k):
+        """The counterclockwise hull edge out of the hull vertex of least key ``k``,
+        walking the hull from the counterclockwise hull edge ``e`` (keys are
+        bitonic around a convex polygon)."""
+        kv = k[org[e]]
+        if k[org[e ^ 1]] < kv:
+            while True:
+                e = onext[e ^ 1]                   # next hull edge counterclockwise
+                if k[org[e ^ 1]] > k[org[e]]:
+                    return e
+        f = oprev[e]                               # clockwise hull edge out of org(e)
+        if k[org[f ^ 1]] < kv:
+            while True:
+                f = oprev[f ^ 1]                   # next hull edge clockwise (lnext)
+                if k[org[f ^ 1]] > k[org[f]]:
+                    return onext[f]
+        return e
+
+    def highest(e, k):
+        """Like :func:`lowest`, for the greatest key."""
+        kv = k[org[e]]
+        if k[org[e ^ 1]] > kv:
+            while True:
+                e = onext[e ^ 1]
+                if k[org[e ^ 1]] < k[org[e]]:
+                    return e
+        f = oprev[e]
+        if k[org[f ^ 1]] > kv:
+            while True:
+                f = oprev[f ^ 1]
+                if k[org[f ^ 1]] < k[org[f]]:
+                    return onext[f]
+        return e
+
+    def solve(lo, hi, frame):
+        """Triangulate the points perm[lo:hi], sorted in ``frame`` (0: by (x, y),
+        1: by (y, -x), the same order after a quarter turn); return (ccw hull
+        edge out of the frame-least point, cw hull edge out of the frame-greatest)."""
+        count = hi - lo
+        if count == 2:
+            a = make_edge(perm[lo], perm[lo + 1])
+            return a, a ^ 1
+        if count == 3:
+            p, q, r = perm[lo], perm[lo + 1], perm[lo + 2]
+            a = make_edge(p, q)
+            b = make_edge(q, r)
+            # splice(sym a, b): b goes after a ^ 1 around q (both rings are singletons).
+            s = a ^ 1
+            onext[s] = b; onext[b] = s; oprev[s] = b; oprev[b] = s
+            if ccw(p, q, r):
+                connect(b, a)
+                return a, b ^ 1
+            if ccw(p, r, q):
+                c = connect(b, a)
+                return c ^ 1, c
+            return a, b ^ 1
+        mid = (lo + hi) >> 1
+        sub = 1 - frame
+        k = key[frame]
+        l_lo, l_hi = solve(lo, mid, sub)
+        r_lo, r_hi = solve(mid, hi, sub)
+        # The halves' hull edges are extreme in the other frame: walk to this frame's.
+        ldo = lowest(l_lo, k)
+        ldi = oprev[highest(onext[l_hi], k)]
+        rdi = lowest(r_lo, k)
+        rdo = oprev[highest(onext[r_hi], k)]
+
+        # Lower common tangent of the two hulls.
+        while True:
+            if ccw(org[rdi], org[ldi], org[ldi ^ 1]):
+                ldi = oprev[ldi ^ 1]                  # lnext
+            elif ccw(org[ldi], org[rdi ^ 1], org[rdi]):
+                rdi = onext[rdi ^ 1]                  # rprev
+            else:
+                break
+        basel = connect(rdi ^ 1, ldi)
+        if org[ldi] == org[ldo]:
+            ldo = basel ^ 1
+        if org[rdi] == org[rdo]:
+            rdo = basel
+
+        # Zip upwards.  The filters of ccw() and inside() are inlined here (the
+        # hot loop): identical float formulas and bounds, the full predicate on doubt.
+        while True:
+            bo = org[basel]
+            bd = org[basel ^ 1]
+            box = xs[bo]; boy = ys[bo]; bdx_ = xs[bd]; bdy_ = ys[bd]
+            ex = bdx_ - box; ey = bdy_ - boy
+            # lvalid = ccw(dest(lcand), bd, bo)
+            lcand = onext[basel ^ 1]
+            c = org[lcand ^ 1]
+            cx = xs[c]; cy = ys[c]
+            left = (cx - box) * ey
+            right = (cy - boy) * ex
+            det = left - right
+            bound = oa * (abs(left) + abs(right)) + guard
+            if det > bound:
+                lvalid = True
+            elif -det > bound:
+                lvalid = False
+            else:
+                lvalid = orient(cx, cy, bdx_, bdy_, box, boy) > 0
+            if lvalid:
+                nxt = onext[lcand]
+                while True:
+                    d = org[nxt ^ 1]
+                    if d == bo:
+                        break
+                    # inside(bd, bo, c, d)
+                    dx = xs[d]; dy = ys[d]
+                    adx = bdx_ - dx; ady = bdy_ - dy
+                    bdx = box - dx; bdy = boy - dy
+                    cdx = cx - dx; cdy = cy - dy
+                    bc1 = bdx * cdy; bc2 = cdx * bdy
+                    ca1 = cdx * ady; ca2 = adx * cdy
+                    ab1 = adx * bdy; ab2 = bdx * ady
+                    alift = adx * adx + ady * ady
+                    blift = bdx * bdx + bdy * bdy
+                    clift = cdx * cdx + cdy * cdy
+                    det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
+                    p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
+                    bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
+                             + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+                    if det > bound:
+                        pass
+                    elif -det > bound or incircle_sign(bd, bo, c, d, xs, ys) <= 0:
+                        break
+                    delete(lcand)
+                    lcand = nxt
+                    c = d; cx = dx; cy = dy
+                    nxt = onext[lcand]
+                    # The next candidate must itself lie above basel to stay valid.
+                    left = (cx - box) * ey
+                    right = (cy - boy) * ex
+                    det = left - right
+                    bound = oa * (abs(left) + abs(right)) + guard
+                    if not (det > bound or (-det <= bound and orient(cx, cy, bdx_, bdy_, box, boy) > 0)):
+                        lvalid = False
+                        break
+            # rvalid = ccw(dest(rcand), bd, bo)
+            rcand = oprev[basel]
+            c2 = org[rcand ^ 1]
+            c2x = xs[c2]; c2y = ys[c2]
+            left = (c2x - box) * ey
+            right = (c2y - boy) * ex
+            det = left - right
+            bound = oa * (abs(left) + abs(right)) + guard
+            if det > bound:
+                rvalid = True
+            elif -det > bound:
+                rvalid = False
+            else:
+                rvalid = orient(c2x, c2y, bdx_, bdy_, box, boy) > 0
+            if rvalid:
+                nxt = oprev[rcand]
+                while True:
+                    d = org[nxt ^ 1]
+                    if d == bd:
+                        break
+                    # inside(bd, bo, c2, d)
+                    dx = xs[d]; dy = ys[d]
+                    adx = bdx_ - dx; ady = bdy_ - dy
+                    bdx = box - dx; bdy = boy - dy
+                    cdx = c2x - dx; cdy = c2y - dy
+                    bc1 = bdx * cdy; bc2 = cdx * bdy
+                    ca1 = cdx * ady; ca2 = adx * cdy
+                    ab1 = adx * bdy; ab2 = bdx * ady
+                    alift = adx * adx + ady * ady
+                    blift = bdx * bdx + bdy * bdy
+                    clift = cdx * cdx + cdy * cdy
+                    det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
+                    p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
+                    bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
+                             + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+                    if det > bound:
+                        pass
+                    elif -det > bound or incircle_sign(bd, bo, c2, d, xs, ys) <= 0:
+                        break
+                    delete(rcand)
+                    rcand = nxt
+                    c2 = d; c2x = dx; c2y = dy
+                    nxt = oprev[rcand]
+                    left = (c2x - box) * ey
+                    right = (c2y - boy) * ex
+                    det = left - right
+                    bound = oa * (abs(left) + abs(right)) + guard
+                    if not (det > bound or (-det <= bound and orient(c2x, c2y, bdx_, bdy_, box, boy) > 0)):
+                        rvalid = False
+                        break
+            if lvalid:
+                if rvalid:
+                    # Both valid: rcand wins iff its far end is inside circle(dest lcand, bd, bo),
+                    # inside(c, bd, bo, c2).
+                    adx = cx - c2x; ady = cy - c2y
+                    bdx = bdx_ - c2x; bdy = bdy_ - c2y
+                    cdx = box - c2x; cdy = boy - c2y
+                    bc1 = bdx * cdy; bc2 = cdx * bdy
+                    ca1 = cdx * ady; ca2 = adx * cdy
+                    ab1 = adx * bdy; ab2 = bdx * ady
+                    alift = adx * adx + ady * ady
+                    blift = bdx * bdx + bdy * bdy
+                    clift = cdx * cdx + cdy * cdy
+                    det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
+                    p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
+                    bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
+                             + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
+                    if det > bound:
+                        take_right = True
+                    elif -det > bound:
+                        take_right = False
+                    else:
+                        take_right = incircle_sign(c, bd, bo, c2, xs, ys) > 0
+                else:
+                    take_right = False
+            elif rvalid:
+                take_right = True
+            else:
+                break
+            # connect(rcand, sym basel) or connect(sym basel, sym lcand), inlined.
+            if take_right:
+                a = rcand; b = basel ^ 1
+            else:
+                a = basel ^ 1; b = lcand ^ 1
+            e = len(org)
+            x = oprev[a ^ 1]
+            xn = onext[x]
+            bn = onext[b]
+            org.append(org[a ^ 1]); org.append(org[b])
+            onext.append(xn); onext.append(bn)
+            oprev.append(x); oprev.append(b)
+            onext[x] = e; oprev[xn] = e
+            onext[b] = e + 1; oprev[bn] = e + 1
+            basel = e
+        return ldo, rdo
+
+    ldo, _ = solve(0, n, 0)
+    return org, onext, oprev, ldo
+
+
+def extract(org: list, onext: list, oprev: list, hull_edge: int):
+    """Triangles (ranks, counterclockwise) and the counterclockwise hull from a built structure.
+
+    The outer face is the left face of ``sym(hull_edge)``; every other face of a
+    triangulation of the convex hull is a triangle.
+    """
+    org_a = np.asarray(org, dtype=np.int64)
+    oprev_a = np.asarray(oprev, dtype=np.int64)
+    # Hull: walk the outer face (clockwise around the hull) and reverse.
+    hull = []
+    e = hull_edge ^ 1
+    outer = []
+    while True:
+        outer.append(e)
+        hull.append(org[e])
+        e = oprev[e ^ 1]              # lnext
+        if e == hull_edge ^ 1:
+            break
+    hull.reverse()
+    edges = np.arange(len(org_a), dtype=np.int64)
+    alive = org_a >= 0
+    alive[np.asarray(outer, dtype=np.int64)] = False
+    f = oprev_a[edges ^ 1]
+    g = oprev_a[f ^ 1]
+    first = alive & (edges < f) & (edges < g)
+    tri = np.column_stack([org_a[first], org_a[f[first]], org_a[g[first]]])
+    return tri, hull
+
+
+def cut_order(n: int, frame_keys) -> list:
+    """Arrange ranks 0..n-1 so that each recursion node ``perm[lo:hi]`` at depth d
+    is sorted in frame d % 2 (frame 0: rank order; frame 1: ``frame_keys``),
+    splitting as :func:`build` does (halves, nodes of 2 or 3 points are leaves)."""
+    keys = (np.arange(n, dtype=np.int64), np.asarray(frame_keys, dtype=np.int64))
+    perm = np.arange(n, dtype=np.int64)
+    position = np.arange(n, dtype=np.int64)
+    lo = np.zeros(1, dtype=np.int64)
+    hi = np.full(1, n, dtype=np.int64)
+    depth = 0
+    while True:
+        split = (hi - lo) >= 4
+        if not split.any():
+            break
+        mid = (lo + hi) >> 1
+        new_lo = np.concatenate([lo[~split], lo[split], mid[split]])
+        new_hi = np.concatenate([hi[~split], mid[split], hi[split]])
+        fresh = np.concatenate([np.zeros(int((~split).sum()), dtype=bool),
+                                np.ones(2 * int(split.sum()), dtype=bool)])
+        order = np.argsort(new_lo, kind="stable")
+        lo, hi, fresh = new_lo[order], new_hi[order], fresh[order]
+        depth += 1
+        sizes = hi - lo
+        segment = np.repeat(np.arange(len(lo), dtype=np.int64), sizes)
+        # Fresh nodes are sorted in their frame; finished leaves keep their order.
+        sort_key = np.where(np.repeat(fresh, sizes), keys[depth % 2][perm], position)
+        perm = perm[np.lexsort((sort_key, segment))]
+    return perm.tolist()
