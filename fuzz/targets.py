@@ -293,11 +293,13 @@ class ChildRunner:
 
     def _spawn(self) -> None:
         parent, child = self._ctx.Pipe()
-        self._proc = self._ctx.Process(target=_child_main, args=(child, self.spec.name), daemon=True,
-                                       name=f"fuzz-target-{self.spec.name}")
-        self._proc.start()
-        child.close()
-        self._conn = parent
+        proc = self._ctx.Process(target=_child_main, args=(child, self.spec.name), daemon=True,
+                                 name=f"fuzz-target-{self.spec.name}")
+        try:
+            proc.start()
+        finally:
+            child.close()
+        self._proc, self._conn = proc, parent
 
     def _discard(self) -> int | None:
         """Kill and reap the child; return its exit code."""
@@ -315,7 +317,11 @@ class ChildRunner:
     def __call__(self, points: np.ndarray) -> RawOutcome:
         if self._proc is None or not self._proc.is_alive():
             self._discard()
-            self._spawn()
+            try:
+                self._spawn()
+            except Exception as exc:  # e.g. the fork server died (a __main__ without a main guard)
+                return RawOutcome("crash", None, f"could not start the target process: "
+                                                 f"{type(exc).__name__}: {exc}")
         start = time.perf_counter()
         try:
             self._conn.send(np.ascontiguousarray(points, dtype=np.float64))
