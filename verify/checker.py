@@ -337,100 +337,155 @@ def _check_orientation(ctx, sink, stats):
 
 # --------------------------------------------------------------------------- edges
 
-class _HalfEdges:
-    """Half-edge tables: half-edge h = 3 t + e runs from T[t, e] to T[t, (e + 1) % 3]."""
+class _Edges:
+    """What the edges check learned, for the later checks.
 
-    def __init__(self, origin, dest, opposite, pairs1, pairs2, boundary, n_edges):
-        self.origin = origin       # int64 (3M,)
-        self.dest = dest
-        self.opposite = opposite   # the third vertex of the half-edge's triangle
-        self.pairs1 = pairs1       # interior edges: half-edges pairs1[i], pairs2[i] are twins
-        self.pairs2 = pairs2
-        self.boundary = boundary   # half-edges used by one triangle only
-        self.n_edges = n_edges     # distinct undirected edges
-
-
-def _sorted_edge_keys(lo, hi, n):
-    """Return ``(keys, halfedge_ids)`` sorted by the undirected edge key ``lo * n + hi``.
-
-    Ties are in increasing half-edge id.  When the key and the id fit in 64
-    bits together, one packed ``np.sort`` does it (much faster than argsort).
+    Interior edge i joins ``lo[i] < hi[i]``; ``a[i]`` is the third vertex of
+    the triangle that runs lo -> hi (so (lo, hi, a) is that triangle in its
+    own cyclic order) and ``b[i]`` the third vertex of the one running hi -> lo.
+    Boundary edge j runs ``b_from[j] -> b_to[j]`` in its only triangle.
     """
-    count = lo.shape[0]
-    id_bits = max(int(count - 1).bit_length(), 1)
-    if n > 0 and (n * n - 1).bit_length() + id_bits <= 64:
-        packed = lo.astype(np.uint64)
-        packed *= np.uint64(n)
-        packed += hi.astype(np.uint64)
-        packed <<= np.uint64(id_bits)
-        packed |= np.arange(count, dtype=np.uint64)
-        packed.sort()
-        ids = (packed & np.uint64((1 << id_bits) - 1)).astype(np.int64)
-        packed >>= np.uint64(id_bits)
-        return packed, ids
-    if n * n < 2 ** 63:
-        keys = lo * n + hi
-        ids = np.argsort(keys, kind="stable")
-        return keys[ids], ids
-    ids = np.lexsort((hi, lo))   # very large n: two keys, still exact
-    keys = np.stack([lo[ids], hi[ids]], axis=1)
-    return keys, ids
+
+    def __init__(self, lo, hi, a, b, b_from, b_to, n_edges):
+        self.lo, self.hi, self.a, self.b = lo, hi, a, b
+        self.b_from, self.b_to = b_from, b_to
+        self.n_edges = n_edges
+
+
+def _triangles_with_edges(T, n, edges):
+    """Map each undirected edge (u, v) of ``edges`` to the sorted triangles having it as a side.
+
+    One vectorized pass over the triangles; used only to word failures.
+    """
+    wanted = np.array([min(u, v) * n + max(u, v) for u, v in edges], dtype=np.int64)
+    found = {}
+    for e in range(3):
+        o, d = T[:, e], T[:, (e + 1) % 3]
+        keys = np.minimum(o, d) * n + np.maximum(o, d)
+        for t in np.flatnonzero(np.isin(keys, wanted)).tolist():
+            found.setdefault(int(keys[t]), set()).add(t)
+    return {(u, v): sorted(found.get(min(u, v) * n + max(u, v), ())) for u, v in edges}
+
+
+class _SortedSides:
+    """Every triangle side (half-edge), sorted by its undirected edge.
+
+    A side running from o to d in a triangle whose third vertex is c is the
+    record (lo, hi, dir, opp) = (min(o, d), max(o, d), o > d, c).  Records
+    are sorted lexicographically, so the two sides of an interior edge are
+    adjacent, the lo -> hi one (dir 0) first.  When 3 * bits(n) + 1 <= 64 the
+    record is packed into one uint64 and sorted with a single ``np.sort``
+    (an argsort of 6e6 keys costs twice as much); otherwise ``np.lexsort``
+    on the four fields.
+    """
+
+    def __init__(self, T, n):
+        m = T.shape[0]
+        vb = max(int(n - 1).bit_length(), 1)
+        self.count = 3 * m
+        cols = [np.ascontiguousarray(T[:, j]) for j in range(3)]
+        if 3 * vb + 1 <= 64:
+            self.packed = True
+            self.vb = vb
+            rec = np.empty(3 * m, dtype=np.uint64)
+            shift_lo, shift_hi, shift_dir = (np.uint64(2 * vb + 1), np.uint64(vb + 1),
+                                             np.uint64(vb))
+            for e in range(3):
+                o = cols[e].view(np.uint64)
+                d = cols[(e + 1) % 3].view(np.uint64)
+                c = cols[(e + 2) % 3].view(np.uint64)
+                out = rec[e * m:(e + 1) * m]
+                np.minimum(o, d, out=out)
+                out <<= shift_lo
+                tmp = np.maximum(o, d)
+                tmp <<= shift_hi
+                out |= tmp
+                np.greater(o, d, out=tmp, casting="unsafe")
+                tmp <<= shift_dir
+                out |= tmp
+                out |= c
+                del tmp
+            rec.sort()
+            self.rec = rec
+            edge = rec >> np.uint64(vb + 1)
+            self.new_edge = np.empty(3 * m, dtype=bool)
+            self.new_edge[0] = True
+            np.not_equal(edge[1:], edge[:-1], out=self.new_edge[1:])
+        else:
+            self.packed = False
+            o = np.concatenate(cols)
+            d = np.concatenate([cols[1], cols[2], cols[0]])
+            c = np.concatenate([cols[2], cols[0], cols[1]])
+            lo, hi, di = np.minimum(o, d), np.maximum(o, d), (o > d).astype(np.int64)
+            order = np.lexsort((c, di, hi, lo))
+            self.fields = (lo[order], hi[order], di[order], c[order])
+            self.new_edge = np.empty(3 * m, dtype=bool)
+            self.new_edge[0] = True
+            self.new_edge[1:] = ((self.fields[0][1:] != self.fields[0][:-1])
+                                 | (self.fields[1][1:] != self.fields[1][:-1]))
+
+    def get(self, at):
+        """Fields (lo, hi, dir, opp) of the records at sorted positions ``at`` (int64 arrays)."""
+        if not self.packed:
+            return tuple(f[at] for f in self.fields)
+        r = self.rec[at]
+        vb = self.vb
+        mask = np.uint64((1 << vb) - 1)
+        lo = (r >> np.uint64(2 * vb + 1)).astype(np.int64)
+        hi = ((r >> np.uint64(vb + 1)) & mask).astype(np.int64)
+        di = ((r >> np.uint64(vb)) & np.uint64(1)).astype(np.int64)
+        opp = (r & mask).astype(np.int64)
+        return lo, hi, di, opp
 
 
 def _check_edges(ctx, sink, stats):
-    T = ctx.T
-    origin = T.ravel()
-    dest = np.ascontiguousarray(T[:, [1, 2, 0]]).ravel()
-    opposite = np.ascontiguousarray(T[:, [2, 0, 1]]).ravel()
-    forward = origin < dest
-    lo = np.where(forward, origin, dest)
-    hi = np.where(forward, dest, origin)
-    keys, ids = _sorted_edge_keys(lo, hi, ctx.n)
-    del lo, hi
-    count = ids.shape[0]
-    if keys.ndim == 1:
-        new = keys[1:] != keys[:-1]
-    else:
-        new = (keys[1:] != keys[:-1]).any(axis=1)
-    starts = np.flatnonzero(np.concatenate(([True], new)))
-    del new, keys
-    sizes = np.diff(np.append(starts, count))
-    pair_starts = starts[sizes == 2]
-    h1 = ids[pair_starts]
-    h2 = ids[pair_starts + 1]
-    same_way = forward[h1] == forward[h2]
-    boundary = ids[starts[sizes == 1]]
+    T, n = ctx.T, ctx.n
+    sides = _SortedSides(T, n)
+    starts = np.flatnonzero(sides.new_edge)
+    sides.new_edge = None
+    sizes = np.diff(np.append(starts, sides.count))
+    pair_at = starts[sizes == 2]
+    lo, hi, dir1, a = sides.get(pair_at)
+    _, _, dir2, b = sides.get(pair_at + 1)
+    same_way = dir1 == dir2
+    b_lo, b_hi, b_dir, _ = sides.get(starts[sizes == 1])
     crowded = starts[sizes > 2]
+    c_lo, c_hi, _, _ = sides.get(crowded)
+    bad = np.flatnonzero(same_way)
+    listed = [(int(c_lo[i]), int(c_hi[i])) for i in range(min(crowded.size, sink.cap))]
+    listed += [(int(lo[i]), int(hi[i])) for i in bad[:sink.cap]]
+    owners = _triangles_with_edges(T, n, listed) if listed else {}
 
-    def over_used(s):
-        group = ids[s:s + sizes[np.searchsorted(starts, s)]]
-        tris = sorted({int(h) // 3 for h in group})
-        u, v = int(origin[group[0]]), int(dest[group[0]])
-        return (f"edge ({min(u, v)}, {max(u, v)}) is used by {len(group)} triangle sides "
-                f"(triangles {', '.join(map(str, tris))}); an edge belongs to one or two triangles",
-                {"triangles": tris, "points": [min(u, v), max(u, v)]},
-                {"edge": [min(u, v), max(u, v)], "triangles": {t: ctx.tri(t) for t in tris}})
-    sink.many("edges", crowded, over_used)
-
-    bad_pairs = np.flatnonzero(same_way)
+    def over_used(i):
+        u, v = int(c_lo[i]), int(c_hi[i])
+        tris = owners[(u, v)]
+        return (f"edge ({u}, {v}) is a side of {int(sizes[starts == crowded[i]][0])} triangles "
+                f"({', '.join(map(str, tris))}); an edge belongs to one or two triangles",
+                {"triangles": tris, "points": [u, v]},
+                {"edge": [u, v], "triangles": {t: ctx.tri(t) for t in tris}})
+    sink.many("edges", np.arange(crowded.size), over_used)
 
     def same_direction(i):
-        a, b = int(h1[i]), int(h2[i])
-        u, v = int(origin[a]), int(dest[a])
-        ta, tb = a // 3, b // 3
-        identical = sorted(ctx.tri(ta)) == sorted(ctx.tri(tb))
-        why = ("they are the same triangle listed twice" if identical else
+        u, v = (int(lo[i]), int(hi[i])) if dir1[i] == 0 else (int(hi[i]), int(lo[i]))
+        tris = owners[(int(lo[i]), int(hi[i]))]
+        identical = len({tuple(sorted(ctx.tri(t))) for t in tris}) == 1
+        why = ("the same triangle is listed twice" if identical else
                "neighbouring triangles must traverse their common edge in opposite directions")
-        return (f"triangles {ta} and {tb} both traverse edge ({u}, {v}) from {u} to {v}: {why}",
-                {"triangles": [ta, tb], "points": [u, v]},
-                {"edge_directed": [u, v], "triangles": {ta: ctx.tri(ta), tb: ctx.tri(tb)}})
-    sink.many("edges", bad_pairs, same_direction)
+        return (f"triangles {', '.join(map(str, tris))} both traverse edge ({u}, {v}) from {u} to "
+                f"{v}: {why}",
+                {"triangles": tris, "points": [u, v]},
+                {"edge_directed": [u, v], "triangles": {t: ctx.tri(t) for t in tris}})
+    sink.many("edges", bad, same_direction)
 
-    good = ~same_way
-    ctx.half = _HalfEdges(origin, dest, opposite, h1[good], h2[good], boundary, starts.shape[0])
-    stats["edges"] = int(starts.shape[0])
-    stats["interior_edges"] = int(np.count_nonzero(good))
-    stats["boundary_edges"] = int(boundary.shape[0])
+    if bad.size:
+        keep = ~same_way
+        lo, hi, a, b = lo[keep], hi[keep], a[keep], b[keep]
+    b_from = np.where(b_dir == 0, b_lo, b_hi)
+    b_to = np.where(b_dir == 0, b_hi, b_lo)
+    ctx.half = _Edges(lo, hi, a, b, b_from, b_to, int(starts.size))
+    stats["edges"] = int(starts.size)
+    stats["interior_edges"] = int(lo.size)
+    stats["boundary_edges"] = int(b_from.size)
 
 
 # --------------------------------------------------------------------------- vertices
@@ -465,9 +520,7 @@ def _check_vertices(ctx, sink, stats):
     del uAB, uBC, uAC
     wraps = (np.bincount(T[wrap_a, 0], minlength=n) + np.bincount(T[wrap_b, 1], minlength=n)
              + np.bincount(T[wrap_c, 2], minlength=n))
-    half = ctx.half
-    b_from = half.origin[half.boundary]
-    b_to = half.dest[half.boundary]
+    b_from, b_to = ctx.half.b_from, ctx.half.b_to
     fans_open = np.bincount(b_from, minlength=n)   # one boundary edge leaves v per open fan
     used = ctx.used_mask()
 
@@ -616,9 +669,8 @@ def _count_cycles(succ_local):
 
 
 def _check_hull(ctx, sink, stats):
-    P, n, half = ctx.P, ctx.n, ctx.half
-    b_from = half.origin[half.boundary]
-    b_to = half.dest[half.boundary]
+    P, n = ctx.P, ctx.n
+    b_from, b_to = ctx.half.b_from, ctx.half.b_to
     k = b_from.shape[0]
     stats["hull_vertices"] = int(k)
     pred = np.full(n, -1, dtype=np.int64)
@@ -797,7 +849,7 @@ def _check_euler(ctx, sink, stats):
     V = int(np.count_nonzero(used))
     E = int(half.n_edges)
     F = ctx.m
-    K = int(np.unique(half.origin[half.boundary]).size)
+    K = int(np.unique(half.b_from).size)
     chi = V - E + F
     stats["euler_characteristic"] = chi
     stats["boundary_vertices"] = K
@@ -815,12 +867,8 @@ def _check_euler(ctx, sink, stats):
 
 def _check_delaunay(ctx, sink, stats):
     half, P = ctx.half, ctx.P
-    h1, h2 = half.pairs1, half.pairs2
-    u = half.origin[h1]
-    v = half.dest[h1]
-    a = half.opposite[h1]
-    b = half.opposite[h2]
-    # Triangle h1 // 3 is (u, v, a), counterclockwise; b is the apex across edge (u, v).
+    u, v, a, b = half.lo, half.hi, half.a, half.b
+    # (u, v, a) is a counterclockwise triangle; b is the apex across edge (u, v).
     signs = predicates.incircle_signs(P.take(u, axis=0), P.take(v, axis=0), P.take(a, axis=0),
                                       P.take(b, axis=0))
     violations = np.flatnonzero(signs > 0)
@@ -828,9 +876,13 @@ def _check_delaunay(ctx, sink, stats):
     stats["cocircular_ties"] = int(ties.size)
     stats["delaunay_violations"] = int(violations.size)
 
+    listed = violations[:sink.cap].tolist() + (ties[:sink.cap].tolist() if ctx.strict else [])
+    owners = _triangles_with_edges(ctx.T, ctx.n, [(int(u[i]), int(v[i])) for i in listed])
+
     def failure(i, tie):
-        t1, t2 = int(h1[i]) // 3, int(h2[i]) // 3
         ui, vi, ai, bi = int(u[i]), int(v[i]), int(a[i]), int(b[i])
+        # The triangle with third vertex a, then the one with b.
+        t1, t2 = sorted(owners[(ui, vi)], key=lambda t: bi in ctx.T[t])
         cert = incircle_certificate(P, [ui, vi, ai, bi])
         cert["triangles"] = {t1: ctx.tri(t1), t2: ctx.tri(t2)}
         cert["edge"] = [ui, vi]
