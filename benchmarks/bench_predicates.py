@@ -13,9 +13,10 @@
     and on hard input (reported only);
 with ``pyrobust_predicates`` on the same inputs for context.
 
-Timings are the best of ``--repeat`` runs with ``time.perf_counter``; scalar
-calls are driven by ``itertools.starmap`` so loop overhead is the same small
-amount for every function.  Exit status 0, or 1 with ``--strict`` when a target
+Timings are the best of ``--repeat`` runs with ``time.perf_counter``, the
+contenders of each ratio run in alternation so that a change in machine load
+hits both; scalar calls are driven by ``itertools.starmap`` so loop overhead is
+the same small amount for every function.  Exit status 0, or 1 with ``--strict`` when a target
 is missed.  Run through the driver: ``python benchmarks/run.py predicates --quick``.
 """
 
@@ -24,6 +25,7 @@ from __future__ import annotations
 import argparse
 import collections
 import itertools
+import os
 import platform
 import sys
 import time
@@ -51,7 +53,8 @@ def parse_args(argv):
     parser = argparse.ArgumentParser(prog="bench_predicates", description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true",
                         help=f"small sizes ({QUICK['n_vector']:,} vectorized rows instead of {FULL['n_vector']:,})")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts (default 3)")
+    parser.add_argument("--repeat", type=int, default=5,
+                        help="runs per measurement, alternating between the contenders; the best counts (default 5)")
     parser.add_argument("--seed", type=int, default=20240601, help="seed of the input generator")
     parser.add_argument("--n-vector", type=int, help="rows for the vectorized uniform benchmark")
     parser.add_argument("--n-hard", type=int, help="rows for the vectorized hard-input benchmark")
@@ -67,26 +70,31 @@ def parse_args(argv):
             parser.error(f"--{key.replace('_', '-')} must be at least 1")
     if args.repeat < 1:
         parser.error("--repeat must be at least 1")
+    args.scalar_repeat = max(args.repeat, 7)    # scalar runs are short: more repeats cost little
     return args
 
 
 # --------------------------------------------------------------------------- measuring
 
-def best_of(repeat: int, function):
-    """Run ``function()`` ``repeat`` times; return (best seconds, last result)."""
-    best, result = float("inf"), None
+def interleaved(repeat: int, thunks: dict) -> dict:
+    """Best seconds of each zero-argument callable, run in alternating rounds.
+
+    Alternating (a, b, a, b, ...) rather than (a, a, ..., b, b, ...) keeps a
+    change in machine load from landing on one side of a ratio only.
+    """
+    best = dict.fromkeys(thunks, float("inf"))
     for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
+        for name, thunk in thunks.items():
+            start = time.perf_counter()
+            thunk()
+            best[name] = min(best[name], time.perf_counter() - start)
+    return best
 
 
-def per_call(repeat: int, function, rows) -> float:
-    """Best seconds per call of ``function(*row)`` over ``rows``."""
+def calls(function, rows):
+    """A zero-argument callable making ``function(*row)`` for every row (starmap, no loop overhead)."""
     drain = collections.deque
-    seconds, _ = best_of(repeat, lambda: drain(itertools.starmap(function, rows), maxlen=0))
-    return seconds / len(rows)
+    return lambda: drain(itertools.starmap(function, rows), maxlen=0)
 
 
 def columns(table: np.ndarray, dim: int) -> list[np.ndarray]:
@@ -201,10 +209,11 @@ def bench_vector_uniform(args, rng, failures, scalar_inputs):
         ours_fn = getattr(predicates, f"{predicate}_signs")
         plain_fn = PLAIN_VECTOR[predicate]
         with np.errstate(all="ignore"):
-            t_plain, plain_signs = best_of(args.repeat, lambda: plain_fn(*pts))
-        t_ours, our_signs = best_of(args.repeat, lambda: ours_fn(*pts))
+            plain_signs = plain_fn(*pts)
+            times = interleaved(args.repeat, {"ours": lambda: ours_fn(*pts), "plain": lambda: plain_fn(*pts)})
+        t_ours, t_plain = times["ours"], times["plain"]
         stats = predicates.StageStats()
-        ours_fn(*pts, stats=stats)
+        our_signs = ours_fn(*pts, stats=stats)
         ratio = t_ours / t_plain
         ok = ratio <= 2.0
         if not ok:
@@ -231,11 +240,13 @@ def bench_hard(args, rng, failures, hard_inputs):
         ours_fn = getattr(predicates, f"{predicate}_signs")
         stats = predicates.StageStats()
         signs = ours_fn(*pts, stats=stats)
-        t_vec, _ = best_of(args.repeat, lambda: ours_fn(*pts))
         scalar_rows = hard_inputs[predicate][0]
-        t_scalar = per_call(args.repeat, getattr(predicates, predicate), scalar_rows)
-        vec_us = t_vec / len(vec_table) * 1e6
-        scalar_us = t_scalar * 1e6
+        thunks = {"vector": lambda: ours_fn(*pts), "scalar": calls(getattr(predicates, predicate), scalar_rows)}
+        if pyrobust_predicates is not None:
+            thunks["pyrobust"] = calls(getattr(pyrobust_predicates, predicate), scalar_rows)
+        times = interleaved(args.repeat, thunks)
+        vec_us = times["vector"] / len(vec_table) * 1e6
+        scalar_us = times["scalar"] / len(scalar_rows) * 1e6
         speedup = scalar_us / vec_us
         ok = speedup >= 5.0 and stats.counts.get("A", 0) == 0
         if not ok:
@@ -244,9 +255,7 @@ def bench_hard(args, rng, failures, hard_inputs):
         scalar_signs = [(v > 0) - (v < 0) for v in
                         itertools.starmap(getattr(predicates, predicate), vec_table[:2000].tolist())]
         disagree = int(np.count_nonzero(signs[:2000] != np.array(scalar_signs, dtype=np.int8)))
-        pyro = "-"
-        if pyrobust_predicates is not None:
-            pyro = f"{per_call(args.repeat, getattr(pyrobust_predicates, predicate), scalar_rows) * 1e6:.2f}"
+        pyro = f"{times['pyrobust'] / len(scalar_rows) * 1e6:.2f}" if "pyrobust" in times else "-"
         n_stage_rows = sum(scalar_stages.values())
         rows.append([predicate, label, f"{len(vec_table):,}", stage_text(stats.counts, ("A", "B", "exact")),
                      stage_text(scalar_stages, predicates.STAGES) + f" of {n_stage_rows:,}",
@@ -264,8 +273,12 @@ def bench_scalar(args, failures, scalar_inputs, hard_inputs):
     for kind in ("random", "hard"):
         for predicate in ("orient2d", "incircle"):
             inputs = scalar_inputs[predicate] if kind == "random" else hard_inputs[predicate][0]
-            t_ours = per_call(args.repeat, getattr(predicates, predicate), inputs)
-            t_plain = per_call(args.repeat, getattr(predicates.naive, predicate), inputs)
+            thunks = {"ours": calls(getattr(predicates, predicate), inputs),
+                      "plain": calls(getattr(predicates.naive, predicate), inputs)}
+            if pyrobust_predicates is not None:
+                thunks["pyrobust"] = calls(getattr(pyrobust_predicates, predicate), inputs)
+            times = {k: v / len(inputs) for k, v in interleaved(args.scalar_repeat, thunks).items()}
+            t_ours, t_plain = times["ours"], times["plain"]
             ratio = t_ours / t_plain
             if kind == "random":
                 target, ok = "<= 2x", ratio <= 2.0
@@ -275,9 +288,8 @@ def bench_scalar(args, failures, scalar_inputs, hard_inputs):
             else:
                 target, result = "report", "-"
             pyro, pyro_ratio = "-", "-"
-            if pyrobust_predicates is not None:
-                t_pyro = per_call(args.repeat, getattr(pyrobust_predicates, predicate), inputs)
-                pyro, pyro_ratio = f"{t_pyro * 1e6:.3f}", f"{t_pyro / t_plain:.2f}x"
+            if "pyrobust" in times:
+                pyro, pyro_ratio = f"{times['pyrobust'] * 1e6:.3f}", f"{times['pyrobust'] / t_plain:.2f}x"
             rows.append([predicate, kind, f"{len(inputs):,}", f"{t_ours * 1e6:.3f}", f"{t_plain * 1e6:.3f}",
                          f"{ratio:.2f}x", target, result, pyro, pyro_ratio])
     print_table("[3] scalar predicates vs a plain Python float determinant (predicates.naive), "
@@ -286,14 +298,25 @@ def bench_scalar(args, failures, scalar_inputs, hard_inputs):
                  "pyrobust us", "pyrobust/plain"], rows)
 
 
+def _load() -> str:
+    try:
+        return " ".join(f"{x:.2f}" for x in os.getloadavg())
+    except (AttributeError, OSError):    # not available on every platform
+        return "unknown"
+
+
 def main(argv=None) -> int:
     """Run the three benchmarks and print their tables; see the module docstring."""
     args = parse_args(argv)
     rng = np.random.default_rng(args.seed)
-    print(f"predicates benchmark: best of {args.repeat} runs (time.perf_counter); Python "
+    print(f"predicates benchmark: best of {args.repeat} alternating runs ({args.scalar_repeat} for scalar "
+          f"calls; time.perf_counter); Python "
           f"{platform.python_version()}, numpy {np.__version__}, "
           f"pyrobust_predicates {'installed' if pyrobust_predicates else 'not installed'}; "
-          f"seed {args.seed}{'; --quick sizes' if args.quick else ''}\n")
+          f"seed {args.seed}{'; --quick sizes' if args.quick else ''}")
+    # Timing ratios of pure-Python calls drift upward when other processes share
+    # the cores, so say how busy the machine was.
+    print(f"load average before the run: {_load()} on {os.cpu_count()} logical cores\n")
     failures: list[str] = []
     scalar_inputs: dict = {}
     hard_inputs: dict = {}
