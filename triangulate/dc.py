@@ -253,7 +253,13 @@ def build(xs: list, ys: list, frame_keys: list):
                     right = (cy - boy) * ex
                     det = left - right
                     bound = oa * (abs(left) + abs(right)) + guard
-                    if not (det > bound or (-det <= bound and orient(cx, cy, bdx_, bdy_, box, boy) > 0)):
+                    if det > bound:
+                        still = True
+                    elif -det > bound:
+                        still = False
+                    else:                           # also NaN or inf (overflow): decide exactly
+                        still = orient(cx, cy, bdx_, bdy_, box, boy) > 0
+                    if not still:
                         lvalid = False
                         break
             # rvalid = ccw(dest(rcand), bd, bo)
@@ -303,7 +309,13 @@ def build(xs: list, ys: list, frame_keys: list):
                     right = (c2y - boy) * ex
                     det = left - right
                     bound = oa * (abs(left) + abs(right)) + guard
-                    if not (det > bound or (-det <= bound and orient(c2x, c2y, bdx_, bdy_, box, boy) > 0)):
+                    if det > bound:
+                        still = True
+                    elif -det > bound:
+                        still = False
+                    else:                           # also NaN or inf (overflow): decide exactly
+                        still = orient(c2x, c2y, bdx_, bdy_, box, boy) > 0
+                    if not still:
                         rvalid = False
                         break
             if lvalid:
