@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import functools
 import itertools
 import os
 import platform
@@ -94,7 +95,7 @@ def interleaved(repeat: int, thunks: dict) -> dict:
 def calls(function, rows):
     """A zero-argument callable making ``function(*row)`` for every row (starmap, no loop overhead)."""
     drain = collections.deque
-    return lambda: drain(itertools.starmap(function, rows), maxlen=0)
+    return lambda: drain(itertools.starmap(function, rows), maxlen=0)   # a fresh iterator per call
 
 
 def columns(table: np.ndarray, dim: int) -> list[np.ndarray]:
@@ -210,7 +211,8 @@ def bench_vector_uniform(args, rng, failures, scalar_inputs):
         plain_fn = PLAIN_VECTOR[predicate]
         with np.errstate(all="ignore"):
             plain_signs = plain_fn(*pts)
-            times = interleaved(args.repeat, {"ours": lambda: ours_fn(*pts), "plain": lambda: plain_fn(*pts)})
+            times = interleaved(args.repeat, {"ours": functools.partial(ours_fn, *pts),
+                                              "plain": functools.partial(plain_fn, *pts)})
         t_ours, t_plain = times["ours"], times["plain"]
         stats = predicates.StageStats()
         our_signs = ours_fn(*pts, stats=stats)
@@ -241,7 +243,8 @@ def bench_hard(args, rng, failures, hard_inputs):
         stats = predicates.StageStats()
         signs = ours_fn(*pts, stats=stats)
         scalar_rows = hard_inputs[predicate][0]
-        thunks = {"vector": lambda: ours_fn(*pts), "scalar": calls(getattr(predicates, predicate), scalar_rows)}
+        thunks = {"vector": functools.partial(ours_fn, *pts),
+                  "scalar": calls(getattr(predicates, predicate), scalar_rows)}
         if pyrobust_predicates is not None:
             thunks["pyrobust"] = calls(getattr(pyrobust_predicates, predicate), scalar_rows)
         times = interleaved(args.repeat, thunks)

@@ -169,16 +169,20 @@ class ConformanceResult:
                  f"implementation:     {self.implementation}"
                  + ("" if ours else f" (convention: {self.convention})"), ""]
         if ours:
+            # Stage names beyond the known ones (should the predicates grow a
+            # stage) are shown too, after them, rather than silently dropped.
+            s_order = _stage_order(self.groups, "scalar", SCALAR_STAGES)
+            v_order = _stage_order(self.groups, "vectorized", VECTOR_STAGES)
             head = (f"{'predicate':<9} {'family':<17} {'cases':>5}  {'mismatches':>10}  "
                     f"{'scalar stages':>22}  {'vectorized stages':>17}")
             sub = (f"{'':<9} {'':<17} {'':>5}  {'scal':>4} {'vect':>5}  "
-                   f"{'A/B/C/D/exact':>22}  {'A/B/exact':>17}")
+                   f"{'/'.join(s_order):>22}  {'/'.join(v_order):>17}")
             lines += [head, sub, "-" * len(head)]
             for g in self.groups:
                 sc = g.stages.get("scalar", {})
                 vc = g.stages.get("vectorized", {})
-                s_stages = "/".join(str(sc.get(s, 0)) for s in SCALAR_STAGES) if "scalar" in g.stages else "-"
-                v_stages = "/".join(str(vc.get(s, 0)) for s in VECTOR_STAGES) if "vectorized" in g.stages else "-"
+                s_stages = "/".join(str(sc.get(s, 0)) for s in s_order) if "scalar" in g.stages else "-"
+                v_stages = "/".join(str(vc.get(s, 0)) for s in v_order) if "vectorized" in g.stages else "-"
                 lines.append(f"{g.predicate:<9} {g.family:<17} {g.cases:>5}  "
                              f"{_count(g, 'scalar'):>4} {_count(g, 'vectorized'):>5}  "
                              f"{s_stages:>22}  {v_stages:>17}")
@@ -215,6 +219,11 @@ class ConformanceResult:
                 lines.append(f"first {min(show, len(self.mismatches))} mismatches (paste-ready):")
                 lines += [m.describe() for m in self.mismatches[:show]]
         return "\n".join(lines)
+
+
+def _stage_order(groups, path, known) -> list[str]:
+    extra = sorted({s for g in groups for s in g.stages.get(path, {}) if s not in known})
+    return list(known) + extra
 
 
 def _count(group: GroupResult, path: str) -> str:
@@ -391,9 +400,8 @@ def _check_vectorized(np, ours, predicate, members):
         error = None
     except Exception as exc:
         signs, error = None, exc
-    counts = {s: int(stats.counts.get(s, 0)) for s in VECTOR_STAGES}
-    for s, n in stats.counts.items():
-        counts.setdefault(s, int(n))
+    counts = dict.fromkeys(VECTOR_STAGES, 0)
+    counts.update({s: int(n) for s, n in stats.counts.items()})
     found = []
     if error is None and (not isinstance(signs, np.ndarray) or signs.shape != (len(members),)):
         error = f"returned {type(signs).__name__} of shape {getattr(signs, 'shape', None)}, expected ({len(members)},)"
