@@ -1,0 +1,468 @@
+"""Reading and writing point sets and triangle lists, exactly.
+
+Formats, chosen by the file's suffix:
+
+========  =============================================  ===========================
+suffix    points (``read_points`` / ``write_points``)     triangles
+========  =============================================  ===========================
+.npy      one float array (n, 2)                          one integer array (m, 3)
+.npz      array ``points`` (or the only array)            array ``triangles`` (or the only one)
+.csv      ``x,y`` per line                                ``a,b,c`` per line
+.txt      ``x y`` per line (commas also accepted)         ``a b c`` per line
+.json     ``[[x, y], ...]`` or ``{"points": [...]}``      ``[[a, b, c], ...]`` or ``{"triangles": [...]}``
+.node     Triangle's node file                            --
+.ele      --                                              Triangle's element file
+========  =============================================  ===========================
+
+Text formats allow blank lines, comments starting with ``#`` or ``%`` (whole
+line or trailing) and, as the first data line, a header of non-numbers
+(``x,y``).  Numbers are parsed with ``float()`` (correctly rounded decimal) or
+``float.fromhex`` (``0x1.8p+1``), and written with ``repr``, which round-trips
+every double exactly; JSON uses the same representation.
+
+Indices in Triangle's .ele files are vertex numbers of the companion .node
+file, which numbers vertices from 0 or from 1 (its first vertex line decides);
+``read_triangles`` subtracts that first number and returns 0-based indices.
+
+Every problem raises ``ValueError`` naming the file and the line (or the
+entry, for binary and JSON data).  This module imports nothing else from
+this project.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+
+import numpy as np
+
+__all__ = ["read_points", "read_triangles", "write_points", "write_triangles",
+           "POINT_SUFFIXES", "TRIANGLE_SUFFIXES"]
+
+POINT_SUFFIXES = (".npy", ".npz", ".csv", ".txt", ".json", ".node")
+TRIANGLE_SUFFIXES = (".npy", ".npz", ".csv", ".txt", ".json", ".ele")
+
+_SPLIT = re.compile(r"[,\s]+")
+
+
+def _suffix(path, allowed, what) -> str:
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    if suffix not in allowed:
+        raise ValueError(f"{os.fspath(path)}: unsupported {what} file type {suffix!r}; "
+                         f"use one of {', '.join(allowed)}")
+    return suffix
+
+
+_HEX = re.compile(r"[+-]?0[xX]")
+
+
+def _parse_number(token: str) -> float:
+    """float() for decimal, float.fromhex for 0x-prefixed tokens (only those: a bare
+    "a" or "e" is hexadecimal to fromhex, and would turn a header into numbers)."""
+    if _HEX.match(token):
+        return float.fromhex(token)
+    return float(token)
+
+
+def _data_lines(path):
+    """Yield (line_number, tokens) for the non-blank, non-comment lines of a text file."""
+    try:
+        handle = open(path, encoding="utf-8")
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot open: {exc.strerror or exc}") from exc
+    with handle:
+        try:
+            for number, line in enumerate(handle, start=1):
+                cut = min((i for i in (line.find("#"), line.find("%")) if i >= 0), default=-1)
+                if cut >= 0:
+                    line = line[:cut]
+                line = line.strip()
+                if line:
+                    yield number, [t for t in _SPLIT.split(line) if t]
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"{path}: not a UTF-8 text file ({exc.reason})") from exc
+
+
+def _check_finite(path, arr, where_of_row):
+    bad = ~np.isfinite(arr).all(axis=1)
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise ValueError(f"{path}: {where_of_row(row)}: coordinates {arr[row].tolist()} are not finite")
+
+
+# --------------------------------------------------------------------------- points
+
+def read_points(path, *, finite: bool = True) -> np.ndarray:
+    """Read a point set; return a C-contiguous float64 array of shape (n, 2).
+
+    ``path``'s suffix picks the format (see the module docstring).  With
+    ``finite=True`` (the default) NaN or infinite coordinates are an error;
+    ``finite=False`` returns them (for a checker that reports them itself).
+    Raises ``ValueError`` naming the file and line (or entry) on unreadable
+    files, malformed lines, wrong column counts, non-numeric values and
+    (by default) non-finite coordinates.
+    """
+    path = os.fspath(path)
+    suffix = _suffix(path, POINT_SUFFIXES, "point")
+    if suffix in (".npy", ".npz"):
+        arr = _load_binary(path, suffix, "points")
+        arr = _as_points_array(path, arr)
+        where = lambda row: f"row {row}"
+    elif suffix == ".json":
+        arr, where = _read_json_points(path)
+    elif suffix == ".node":
+        arr, where = _read_node(path)
+    else:
+        arr, where = _read_text_rows(path, 2, float, "point")
+    if finite:
+        _check_finite(path, arr, where)
+    return arr
+
+
+def _load_binary(path, suffix, key):
+    try:
+        data = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as exc:
+        raise ValueError(f"{path}: cannot read as {suffix}: {exc}") from exc
+    if suffix == ".npy":
+        return data
+    with data:
+        names = list(data.files)
+        if key in names:
+            return data[key]
+        if len(names) == 1:
+            return data[names[0]]
+        raise ValueError(f"{path}: no array named {key!r} (found {', '.join(names) or 'none'})")
+
+
+def _as_points_array(path, arr):
+    arr = np.asarray(arr)
+    if arr.dtype.kind not in "fiu":
+        raise ValueError(f"{path}: points must be real numbers, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{path}: points must have shape (n, 2), got {arr.shape}")
+    out = np.ascontiguousarray(arr, dtype=np.float64)
+    if arr.dtype.kind in "iu":
+        same = out == arr
+        if not same.all():
+            row = int(np.argwhere(~same)[0][0])
+            raise ValueError(f"{path}: row {row}: {arr[row].tolist()} is not exactly representable in float64")
+    return out
+
+
+def _json_number(path, where, value, kind):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{path}: {where}: expected a number, got {json.dumps(value)[:40]}")
+    if kind is float:
+        x = float(value)
+        if isinstance(value, int) and math.isfinite(x) and x != value:
+            raise ValueError(f"{path}: {where}: {value} is not exactly representable in float64")
+        return x
+    if isinstance(value, float):
+        if not value.is_integer():
+            raise ValueError(f"{path}: {where}: expected an integer index, got {value!r}")
+        value = int(value)
+    return value
+
+
+def _load_json(path):
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return json.load(handle)
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot open: {exc.strerror or exc}") from exc
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: line {exc.lineno}: invalid JSON: {exc.msg}") from exc
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not a UTF-8 text file ({exc.reason})") from exc
+
+
+def _json_rows(path, key, width, kind):
+    data = _load_json(path)
+    name = key
+    if isinstance(data, dict):
+        if key not in data:
+            raise ValueError(f"{path}: JSON object has no {key!r} entry (keys: {', '.join(map(str, data))})")
+        data = data[key]
+    else:
+        name = "entry"
+    if not isinstance(data, list):
+        fields = "x, y" if width == 2 else "a, b, c"
+        raise ValueError(f"{path}: {key} must be a JSON list of [{fields}] lists")
+    rows = []
+    for i, row in enumerate(data):
+        where = f"{name}[{i}]"
+        if not isinstance(row, list) or len(row) != width:
+            raise ValueError(f"{path}: {where}: expected a list of {width} numbers, got {json.dumps(row)[:60]}")
+        rows.append([_json_number(path, where, v, kind) for v in row])
+    return rows, (lambda row: f"{name}[{row}]")
+
+
+def _read_json_points(path):
+    rows, where = _json_rows(path, "points", 2, float)
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 2), where
+
+
+def _read_text_rows(path, width, kind, what):
+    rows, lines = [], []
+    first = True
+    for number, tokens in _data_lines(path):
+        try:
+            values = [_parse_number(t) for t in tokens] if kind is float else [_parse_index(t) for t in tokens]
+        except ValueError:
+            if first:                       # a header line such as "x,y"
+                first = False
+                continue
+            raise ValueError(f"{path}: line {number}: expected {width} numbers, got {' '.join(tokens)[:60]!r}")
+        first = False
+        if len(values) != width:
+            raise ValueError(f"{path}: line {number}: expected {width} values per {what}, got {len(values)}")
+        rows.append(values)
+        lines.append(number)
+    dtype = np.float64 if kind is float else np.int64
+    arr = np.asarray(rows, dtype=dtype).reshape(-1, width)
+    return arr, (lambda row: f"line {lines[row]}")
+
+
+def _parse_index(token: str) -> int:
+    value = int(token) if re.fullmatch(r"[+-]?\d+", token) else _parse_number(token)
+    if isinstance(value, float):
+        if not value.is_integer():
+            raise ValueError(token)
+        value = int(value)
+    return value
+
+
+def _read_node(path):
+    lines = _data_lines(path)
+    try:
+        number, header = next(lines)
+    except StopIteration:
+        raise ValueError(f"{path}: empty .node file (expected a header line)") from None
+    try:
+        count, dim, attrs, markers = (int(t) for t in (header + ["0", "0", "0"])[:4])
+    except ValueError:
+        raise ValueError(f"{path}: line {number}: bad .node header {' '.join(header)!r}; expected "
+                         f"'<vertices> 2 <attributes> <boundary markers>'") from None
+    if dim != 2:
+        raise ValueError(f"{path}: line {number}: dimension must be 2, got {dim}")
+    if count < 0 or attrs < 0 or markers not in (0, 1):
+        raise ValueError(f"{path}: line {number}: bad .node header {' '.join(header)!r}")
+    rows, line_of, first_index = [], [], None
+    for number, tokens in lines:
+        if len(rows) == count:
+            raise ValueError(f"{path}: line {number}: more vertex lines than the {count} in the header")
+        if len(tokens) != 3 + attrs + markers:
+            raise ValueError(f"{path}: line {number}: expected {3 + attrs + markers} values "
+                             f"(number, x, y, {attrs} attributes, {markers} markers), got {len(tokens)}")
+        try:
+            label = int(tokens[0])
+            x, y = _parse_number(tokens[1]), _parse_number(tokens[2])
+        except ValueError:
+            raise ValueError(f"{path}: line {number}: not a vertex line: {' '.join(tokens)[:60]!r}") from None
+        if first_index is None:
+            if label not in (0, 1):
+                raise ValueError(f"{path}: line {number}: vertices must be numbered from 0 or 1, got {label}")
+            first_index = label
+        if label != first_index + len(rows):
+            raise ValueError(f"{path}: line {number}: vertex number {label}, expected {first_index + len(rows)}")
+        rows.append((x, y))
+        line_of.append(number)
+    if len(rows) != count:
+        raise ValueError(f"{path}: header announces {count} vertices, found {len(rows)}")
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 2), (lambda row: f"line {line_of[row]}")
+
+
+def node_first_index(path) -> int:
+    """The number of the first vertex in a Triangle .node file (0 or 1; 0 if it has none)."""
+    path = os.fspath(path)
+    lines = _data_lines(path)
+    next(lines, None)
+    for number, tokens in lines:
+        try:
+            return int(tokens[0])
+        except ValueError:
+            raise ValueError(f"{path}: line {number}: not a vertex line") from None
+    return 0
+
+
+def write_points(path, points) -> None:
+    """Write ``points`` (array-like (n, 2) of reals) to ``path`` in the format of its
+    suffix (.npy, .npz, .csv, .txt, .json, .node; Triangle .node files are numbered
+    from 0).  Text and JSON use ``repr``, so reading back gives the same doubles
+    bit for bit.  Raises ``ValueError`` for another shape or an unknown suffix.
+    """
+    path = os.fspath(path)
+    suffix = _suffix(path, POINT_SUFFIXES, "point")
+    arr = _as_points_array(path, np.asarray(points))
+    rows = arr.tolist()
+    if suffix == ".npy":
+        np.save(path, arr)
+    elif suffix == ".npz":
+        np.savez(path, points=arr)
+    elif suffix == ".json":
+        with open(path, "w", encoding="utf-8") as handle:
+            json.dump(rows, handle)
+            handle.write("\n")
+    else:
+        with open(path, "w", encoding="utf-8") as handle:
+            if suffix == ".node":
+                handle.write(f"{len(rows)} 2 0 0\n")
+                handle.writelines(f"{i} {x!r} {y!r}\n" for i, (x, y) in enumerate(rows))
+            else:
+                sep = "," if suffix == ".csv" else " "
+                handle.writelines(f"{x!r}{sep}{y!r}\n" for x, y in rows)
+
+
+# --------------------------------------------------------------------------- triangles
+
+def read_triangles(path, *, points_path=None) -> np.ndarray:
+    """Read a triangle list; return a C-contiguous int64 array (m, 3) of 0-based indices.
+
+    For Triangle .ele files the vertex numbers are made 0-based using the first
+    vertex number of the companion .node file: ``points_path`` if given, else the
+    .node file with the same stem if it exists, else the .ele's own first
+    triangle number (Triangle numbers both files alike).  When ``points_path`` is
+    given, every index is also checked against the number of points it holds.
+    Raises ``ValueError`` naming the file and line (or entry).
+    """
+    path = os.fspath(path)
+    suffix = _suffix(path, TRIANGLE_SUFFIXES, "triangle")
+    if suffix in (".npy", ".npz"):
+        arr = _load_binary(path, suffix, "triangles")
+        arr = _as_triangle_array(path, arr)
+        where = lambda row: f"row {row}"
+    elif suffix == ".json":
+        rows, where = _json_rows(path, "triangles", 3, int)
+        arr = np.asarray(rows, dtype=np.int64).reshape(-1, 3) if rows else np.zeros((0, 3), dtype=np.int64)
+    elif suffix == ".ele":
+        arr, where = _read_ele(path, points_path)
+    else:
+        arr, where = _read_text_rows(path, 3, int, "triangle")
+    bad = (arr < 0).any(axis=1)
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise ValueError(f"{path}: {where(row)}: negative vertex index in {arr[row].tolist()}")
+    if points_path is not None:
+        n = len(read_points(points_path, finite=False))
+        bad = (arr >= n).any(axis=1)
+        if bad.any():
+            row = int(np.argmax(bad))
+            raise ValueError(f"{path}: {where(row)}: vertex index out of range in {arr[row].tolist()} "
+                             f"({os.fspath(points_path)} has {n} points)")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _as_triangle_array(path, arr):
+    arr = np.asarray(arr)
+    if arr.dtype.kind == "f":
+        integral = np.isfinite(arr) & (arr == np.round(arr)) if arr.size else np.ones(arr.shape, bool)
+        if not integral.all():
+            row = int(np.argwhere(~integral)[0][0])
+            raise ValueError(f"{path}: row {row}: triangle indices must be integers, got {arr[row].tolist()}")
+    elif arr.dtype.kind not in "iu":
+        raise ValueError(f"{path}: triangles must be integer indices, got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{path}: triangles must have shape (m, 3), got {arr.shape}")
+    if arr.dtype.kind == "u" and arr.size and arr.max() > np.iinfo(np.int64).max:
+        raise ValueError(f"{path}: triangle index too large for int64")
+    return arr.astype(np.int64)
+
+
+def _read_ele(path, points_path):
+    lines = _data_lines(path)
+    try:
+        number, header = next(lines)
+    except StopIteration:
+        raise ValueError(f"{path}: empty .ele file (expected a header line)") from None
+    try:
+        count, corners, attrs = (int(t) for t in (header + ["3", "0"])[:3])
+    except ValueError:
+        raise ValueError(f"{path}: line {number}: bad .ele header {' '.join(header)!r}; expected "
+                         f"'<triangles> <nodes per triangle> <attributes>'") from None
+    if corners not in (3, 6) or count < 0 or attrs < 0:
+        raise ValueError(f"{path}: line {number}: bad .ele header {' '.join(header)!r} "
+                         f"(nodes per triangle must be 3 or 6)")
+    rows, line_of, labels = [], [], []
+    for number, tokens in lines:
+        if len(rows) == count:
+            raise ValueError(f"{path}: line {number}: more triangle lines than the {count} in the header")
+        if len(tokens) != 1 + corners + attrs:
+            raise ValueError(f"{path}: line {number}: expected {1 + corners + attrs} values, got {len(tokens)}")
+        try:
+            values = [int(t) for t in tokens[:1 + corners]]
+        except ValueError:
+            raise ValueError(f"{path}: line {number}: not a triangle line: {' '.join(tokens)[:60]!r}") from None
+        labels.append(values[0])
+        rows.append(values[1:4])          # second-order elements list the corners first
+        line_of.append(number)
+    if len(rows) != count:
+        raise ValueError(f"{path}: header announces {count} triangles, found {len(rows)}")
+    if points_path is None:
+        sibling = os.path.splitext(path)[0] + ".node"
+        points_path = sibling if os.path.exists(sibling) else None
+    if points_path is not None and os.path.splitext(os.fspath(points_path))[1].lower() == ".node":
+        first = node_first_index(points_path)
+    elif points_path is not None:
+        first = 0                          # other point formats are 0-based
+    else:
+        first = labels[0] if labels else 0
+    arr = np.asarray(rows, dtype=np.int64).reshape(-1, 3) - first
+    return arr, (lambda row: f"line {line_of[row]}")
+
+
+def write_triangles(path, triangles, *, points=None, first_index: int = 0) -> None:
+    """Write ``triangles`` (integer array-like (m, 3), 0-based) to ``path`` (.npy, .npz,
+    .csv, .txt, .json, .ele).
+
+    ``points`` (optional, (n, 2)) is stored alongside where the format allows:
+    .json writes ``{"points": ..., "triangles": ...}``, .npz both arrays, .ele
+    writes the companion ``<stem>.node``; for the other formats it is an error
+    (it would be silently lost).  ``first_index`` (0 or 1) numbers the vertices
+    and triangles of .ele/.node output, as Triangle does with or without ``-z``.
+    Raises ``ValueError`` on a wrong shape, negative indices or an unknown suffix.
+    """
+    path = os.fspath(path)
+    suffix = _suffix(path, TRIANGLE_SUFFIXES, "triangle")
+    if first_index not in (0, 1):
+        raise ValueError(f"write_triangles(): first_index must be 0 or 1, got {first_index!r}")
+    tri = np.asarray(triangles)
+    if tri.size == 0:
+        tri = tri.reshape(-1, 3).astype(np.int64)
+    tri = _as_triangle_array(path, tri)
+    if (tri < 0).any():
+        raise ValueError(f"{path}: negative vertex index in the triangles to write")
+    pts = None if points is None else _as_points_array(path, np.asarray(points))
+    if pts is not None and (tri >= len(pts)).any():
+        raise ValueError(f"{path}: a triangle index exceeds the {len(pts)} points given")
+    if pts is not None and suffix in (".npy", ".csv", ".txt"):
+        raise ValueError(f"{path}: {suffix} holds triangles only; write the points separately "
+                         f"or use .npz, .json or .ele")
+    rows = tri.tolist()
+    if suffix == ".npy":
+        np.save(path, tri)
+    elif suffix == ".npz":
+        if pts is None:
+            np.savez(path, triangles=tri)
+        else:
+            np.savez(path, points=pts, triangles=tri)
+    elif suffix == ".json":
+        with open(path, "w", encoding="utf-8") as handle:
+            json.dump(rows if pts is None else {"points": pts.tolist(), "triangles": rows}, handle)
+            handle.write("\n")
+    elif suffix == ".ele":
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.write(f"{len(rows)} 3 0\n")
+            handle.writelines(f"{i + first_index} {a + first_index} {b + first_index} {c + first_index}\n"
+                              for i, (a, b, c) in enumerate(rows))
+        if pts is not None:
+            node = os.path.splitext(path)[0] + ".node"
+            with open(node, "w", encoding="utf-8") as handle:
+                handle.write(f"{len(pts)} 2 0 0\n")
+                handle.writelines(f"{i + first_index} {x!r} {y!r}\n" for i, (x, y) in enumerate(pts.tolist()))
+    else:
+        sep = "," if suffix == ".csv" else " "
+        with open(path, "w", encoding="utf-8") as handle:
+            handle.writelines(f"{a}{sep}{b}{sep}{c}\n" for a, b, c in rows)
