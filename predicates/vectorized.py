@@ -225,8 +225,9 @@ def _orient2d_stage_b(a, b, c):
         # With exact differences the expansion is the determinant: its sign is
         # that of its largest nonzero component.
         top = np.where(x3 != 0, x3, np.where(x2 != 0, x2, np.where(x1 != 0, x1, x0)))
-    signs = np.where(confident, np.sign(det), np.sign(top)).astype(np.int8)
     decided = in_range & (confident | exact_diffs)
+    # rows outside the range may hold NaN here; they are not decided, so zero them first
+    signs = np.where(decided, np.where(confident, np.sign(det), np.sign(top)), 0.0).astype(np.int8)
     return signs, decided
 
 
