@@ -6,7 +6,8 @@ their attributes and type names):
 - ``scipy.spatial.Delaunay``: ``points`` and ``simplices``; its ``coplanar``
   records (points Qhull left out of the triangulation) are kept so that a
   ``coverage`` failure can name them;
-- the dict returned by ``triangle.triangulate``: ``"vertices"`` and ``"triangles"``;
+- the dict returned by ``triangle.triangulate``: ``"vertices"`` and ``"triangles"``
+  (absent when Triangle made no triangles, which is read as none);
 - ``matplotlib.tri.Triangulation``: ``x``, ``y`` and the unmasked triangles;
 - delaunator-style flat arrays through :func:`from_delaunator`.
 
@@ -75,11 +76,13 @@ def resolve(points, triangles=None, *, function: str = "verify.check") -> Source
         return Source(xy, tri.get_masked_triangles(), "matplotlib.tri.Triangulation")
     if isinstance(points, dict):
         _no_triangles_given(triangles, "a dict", function)
-        if "vertices" not in points or "triangles" not in points:
+        if "vertices" not in points:
             raise ValueError(f"{function}(): a dict argument must be the output of "
                              f"triangle.triangulate(), with keys 'vertices' and 'triangles'; "
                              f"got keys {sorted(map(str, points))}")
-        return Source(points["vertices"], points["triangles"], "triangle")
+        # Triangle leaves 'triangles' out when it made none (collinear input).
+        return Source(points["vertices"], points.get("triangles", np.zeros((0, 3), np.int64)),
+                      "triangle")
     if triangles is None:
         raise ValueError(f"{function}(): triangles are required with a points array; call "
                          f"{function}(points, triangles), or pass a scipy.spatial.Delaunay, a "
