@@ -1,0 +1,142 @@
+#!/usr/bin/env python
+"""Benchmark campaign throughput: cases per second on 50-point inputs, every ratio measured in this run.
+
+[1] the campaign's per-case work (generate the family's points, run the
+    target through the adapter, verify the output exactly) in one process,
+    for our ``dc`` (target: at least 100 cases/s per worker) and, on the same
+    cases, ``incremental``, ``naive``, ``scipy`` and ``triangle`` (the last two
+    in their persistent child process, as campaigns run them);
+[2] where a ``dc`` case spends its time: generation, triangulation, verification;
+[3] a whole ``run_campaign`` against ``dc`` (state file and table included) with
+    1 and 2 worker processes (2 cores: expect less than 2x).
+
+The families run in rotation, as in a campaign.  Each measurement is the best
+of ``--repeat`` runs over the same cases.  Exit status 0, or 1 with
+``--strict`` when the ``dc`` target is missed.  Run through the driver:
+``python benchmarks/run.py fuzz --quick``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import os
+import platform
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if _ROOT not in sys.path:  # a fresh clone without an install still finds the packages
+    sys.path.insert(0, _ROOT)
+
+from fuzz import campaign as C  # noqa: E402
+from fuzz import strategies as S  # noqa: E402
+from fuzz.targets import make_runner, resolve_target, run_target  # noqa: E402
+
+TARGET_CASES_PER_SECOND = 100.0
+POINTS = 50
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="bench_fuzz", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="fewer cases (150 instead of 1500)")
+    parser.add_argument("--cases", type=int, help="cases per measurement")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts (default 3)")
+    parser.add_argument("--seed", type=int, default=20240601, help="campaign seed")
+    parser.add_argument("--strict", action="store_true", help="exit 1 when the dc target is missed")
+    return parser.parse_args(argv)
+
+
+def _best(function, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def _table(head, rows):
+    widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
+    lines = ["  ".join(str(h).ljust(w) if i == 0 else str(h).rjust(w) for i, (h, w) in enumerate(zip(head, widths)))]
+    lines.append("  ".join("-" * w for w in widths))
+    for r in rows:
+        lines.append("  ".join(str(v).ljust(w) if i == 0 else str(v).rjust(w)
+                               for i, (v, w) in enumerate(zip(r, widths))))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    """Run the benchmark and print its tables; return the exit status."""
+    args = parse_args(argv)
+    cases = args.cases or (150 if args.quick else 1500)
+    families = S.FAMILIES
+    print(f"python {platform.python_version()}, numpy {np.__version__}, {os.cpu_count()} cores; "
+          f"{cases} cases of {POINTS} points, families in rotation, best of {args.repeat}")
+
+    # [1] per-case work, one process.
+    rates = {}
+    failing = {}
+    for name in ("dc", "incremental", "naive", "scipy", "triangle"):
+        try:
+            spec = resolve_target(name)
+        except ValueError as exc:
+            print(f"  skipping {name}: {exc}")
+            continue
+        runner = make_runner(spec)
+        try:
+            C._run_cases(args.seed, 0, len(families), families, POINTS, runner)  # warm-up (imports, child)
+            outcome = []
+            seconds = _best(lambda: outcome.append(C._run_cases(args.seed, 0, cases, families, POINTS, runner)),
+                            args.repeat)
+        finally:
+            runner.close()
+        rates[name] = cases / seconds
+        failing[name] = sum(1 for case in outcome[-1] if case[2])
+    dc = rates.get("dc")
+    rows = [[name, f"{rate:.0f}", f"{rate / dc:.2f}" if dc else "-", f"{failing[name]}/{cases}"]
+            for name, rate in rates.items()]
+    print("\n[1] campaign cases per second, one process (generate + target + exact verify)")
+    print(_table(["target", "cases/s", "vs dc", "failing cases"], rows))
+
+    # [2] where a dc case spends its time.
+    import verify
+
+    runner = make_runner(resolve_target("dc"))
+    inputs = [C.case_points(args.seed, i, families, POINTS)[1] for i in range(cases)]
+    outputs = [run_target(runner, p).triangles for p in inputs]
+    t_gen = _best(lambda: [C.case_points(args.seed, i, families, POINTS) for i in range(cases)], args.repeat)
+    t_tri = _best(lambda: [run_target(runner, p) for p in inputs], args.repeat)
+    t_ver = _best(lambda: [verify.check(p, t) for p, t in zip(inputs, outputs)], args.repeat)
+    total = t_gen + t_tri + t_ver
+    print("\n[2] one dc case, by stage (microseconds per case)")
+    print(_table(["stage", "us/case", "share"],
+                 [[label, f"{t / cases * 1e6:.0f}", f"{t / total:.0%}"]
+                  for label, t in (("generate points", t_gen), ("dc triangulate", t_tri),
+                                   ("verify.check", t_ver))]))
+
+    # [3] whole campaigns, 1 and 2 workers.
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for workers in (1, 2):
+            config = C.CampaignConfig(target="dc", corpus=os.path.join(tmp, f"w{workers}"), cases=cases,
+                                      seed=args.seed, workers=workers, quiet=True, progress=False)
+            start = time.perf_counter()
+            result = C.run_campaign(config, out=io.StringIO())
+            seconds = time.perf_counter() - start
+            rows.append([str(workers), f"{cases / seconds:.0f}", f"{cases / seconds / workers:.0f}",
+                         str(result.failures)])
+    print("\n[3] run_campaign against dc (including process start-up)")
+    print(_table(["workers", "cases/s", "per worker", "failures"], rows))
+
+    met = dc is not None and dc >= TARGET_CASES_PER_SECOND
+    print(f"\ntarget: dc >= {TARGET_CASES_PER_SECOND:.0f} cases/s per worker on {POINTS}-point inputs: "
+          f"{'met' if met else 'MISSED'} ({dc:.0f} cases/s)" if dc else "\ntarget: dc unavailable")
+    return 1 if args.strict and not met else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
