@@ -804,16 +804,18 @@ def hull_position(P, cycle, queries):
             hit = at[(s < 0) & (status[at] != -1)]
             status[hit], e_from[hit], e_to[hit] = -1, a, b
     # Vertical boundary parts at xmin / xmax: on them a point is on the boundary.
-    for xv, verts in ((xmin, upper[:int(at_min[-1]) + 1]),
-                      (xmax, lower[int(np.argmax(P[lower, 0] == xmax)):])):
+    # Both lists run upwards; counterclockwise, the left side runs down and the right side up.
+    for xv, verts, down in ((xmin, upper[:int(at_min[-1]) + 1], True),
+                            (xmax, lower[int(np.argmax(P[lower, 0] == xmax)):], False)):
         if verts.size < 2:
             continue
-        ys = P[verts, 1]                         # increasing along both lists
+        ys = P[verts, 1]
         sel = np.flatnonzero((qx == xv) & (qy > ys[0]) & (qy < ys[-1]) & (status == 2))
         if sel.size:
             i = np.searchsorted(ys, qy[sel], side="right") - 1
             status[sel] = 1
-            e_from[sel], e_to[sel] = verts[i], verts[i + 1]
+            lower_end, upper_end = verts[i], verts[i + 1]
+            e_from[sel], e_to[sel] = (upper_end, lower_end) if down else (lower_end, upper_end)
     # Boundary points at a vertex's very coordinates are vertex duplicates, not edge interiors.
     on = np.flatnonzero(status == 1)
     if on.size:
