@@ -1,0 +1,309 @@
+"""Benchmark: our exact triangulators against dylaunator, Triangle and scipy, in one run.
+
+The target (issue 3): on 1e5 uniform random points the faster of
+``triangulate.delaunay(method="dc")`` and ``method="incremental"`` beats
+``dylaunator`` (a pure-Python port of mapbox/delaunator) measured in the same
+run; Triangle (C) and ``scipy.spatial.Delaunay`` (Qhull, C) are reported for
+scale.
+
+Method: the points are drawn once; then, ``--repeat`` times, every builder
+runs once in turn (interleaved, so that all see the same machine state) and
+the fastest wall-clock time (``time.perf_counter``) of each is kept.  Each of
+our timings is the whole public call (validation, duplicate detection, the
+build, canonical output arrays).  Peak memory: each builder runs once more in a
+fresh subprocess, which resets its peak resident set size (Linux ``VmHWM``,
+via ``/proc/self/clear_refs``) just before the build and reads it after; the
+table gives the peak minus the resident size before the build, so it covers
+C allocations (Triangle, Qhull) as well as Python objects.  The
+triangle sets of all builders are compared with Triangle's.
+
+``--cuts`` adds our divide and conquer with vertical cuts only (the
+alternative to alternating cuts); ``--structures`` adds a micro-benchmark of
+quad-edge layouts (flat lists, ``array``, numpy arrays, an object per edge).
+
+Run ``python benchmarks/bench_triangulate.py`` (1e5 points, 3 repeats) or
+``--quick`` (2e4 points, 1 repeat); ``--strict`` exits 1 if the target is missed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+if __package__ in (None, ""):
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import triangulate  # noqa: E402
+
+
+# --------------------------------------------------------------------------- builders
+
+def _ours(method):
+    def build(points):
+        return triangulate.delaunay(points, method=method).triangles
+    return build
+
+
+def _dc_vertical(points):
+    from triangulate import _common, dc
+    prep = _common.prepare(points, "delaunay")
+    org, onext, oprev, edge = dc.build(prep.xs, prep.ys, list(range(len(prep.xs))))
+    ranked, _ = dc.extract(org, onext, oprev, edge)
+    return _common.canonical_triangles(ranked, prep.original)
+
+
+def _dylaunator(points):
+    from dylaunator import Delaunator
+    return np.asarray(Delaunator(points.ravel().tolist()).triangles, dtype=np.int64).reshape(-1, 3)
+
+
+def _triangle(points):
+    import triangle
+    return triangle.triangulate({"vertices": points.copy()}, "")["triangles"]
+
+
+def _scipy(points):
+    from scipy.spatial import Delaunay
+    return Delaunay(points).simplices
+
+
+BUILDERS = {
+    "triangulate dc": _ours("dc"),
+    "triangulate incremental": _ours("incremental"),
+    "dylaunator": _dylaunator,
+    "Triangle": _triangle,
+    "scipy.spatial.Delaunay": _scipy,
+}
+EXTRA = {"triangulate dc, vertical cuts": _dc_vertical}
+
+
+def _points(n, seed):
+    return np.random.default_rng(seed).random((n, 2))
+
+
+def _status_kib(field):
+    """A ``VmRSS``/``VmHWM`` line of /proc/self/status in KiB, or None off Linux."""
+    try:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        return None
+    return None
+
+
+def _reset_peak():
+    """Reset this process's peak RSS to its current RSS (Linux >= 4.0); True if it worked."""
+    try:
+        with open("/proc/self/clear_refs", "w") as handle:
+            handle.write("5")
+        return True
+    except OSError:
+        return False
+
+
+def _child(name, n, seed) -> int:
+    """Subprocess entry: build once, print the peak-RSS increase (KiB) as JSON.
+
+    The peak is this process's own (``VmHWM``, reset to the current RSS just
+    before the build): ``ru_maxrss`` would carry the parent's high-water mark
+    across fork and exec on Linux.
+    """
+    points = _points(n, seed)
+    builder = {**BUILDERS, **EXTRA}[name]
+    builder(points[:100])                    # imports and first-call set-up before the baseline
+    before = _status_kib("VmRSS")
+    if before is not None and _reset_peak():
+        builder(points)
+        increase = _status_kib("VmHWM") - before
+    else:                                    # fallback: may under-report
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        builder(points)
+        increase = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    print(json.dumps({"peak_increase_kib": increase}))
+    return 0
+
+
+def _peak_memory_mb(name, n, seed):
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", name, "--points", str(n), "--seed", str(seed)]
+    env = dict(os.environ)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+    if out.returncode != 0:
+        return float("nan")
+    return json.loads(out.stdout.strip().splitlines()[-1])["peak_increase_kib"] / 1024
+
+
+def _available(builders):
+    usable = {}
+    for name, build in builders.items():
+        try:
+            build(_points(10, 0))
+            usable[name] = build
+        except ImportError as exc:
+            print(f"(skipping {name}: {exc})")
+    return usable
+
+
+def measure(n, repeat, seed, with_cuts=False):
+    """Return (rows, facts): best seconds, peak MB and agreement per builder."""
+    builders = _available({**BUILDERS, **(EXTRA if with_cuts else {})})
+    points = _points(n, seed)
+    best = dict.fromkeys(builders, float("inf"))
+    results = {}
+    for _ in range(repeat):
+        for name, build in builders.items():
+            start = time.perf_counter()
+            tris = build(points)
+            best[name] = min(best[name], time.perf_counter() - start)
+            results[name] = tris
+    reference = {frozenset(t) for t in np.asarray(results["Triangle"]).tolist()} if "Triangle" in results else None
+    rows = []
+    for name in builders:
+        same = None if reference is None else {frozenset(t) for t in np.asarray(results[name]).tolist()} == reference
+        rows.append({"name": name, "seconds": best[name], "triangles": len(results[name]),
+                     "same": same, "peak_mb": _peak_memory_mb(name, n, seed)})
+    return rows, {"points": n, "repeat": repeat, "seed": seed}
+
+
+def format_table(rows, facts) -> tuple[str, bool]:
+    by_name = {r["name"]: r for r in rows}
+    base = by_name["dylaunator"]["seconds"] if "dylaunator" in by_name else float("nan")
+    width = max(len(r["name"]) for r in rows) + 2
+    lines = [f"triangulate benchmark: {facts['points']} uniform random points in the unit square "
+             f"(seed {facts['seed']}); best of {facts['repeat']} interleaved runs",
+             f"{'':<{width}}{'seconds':>9}{'x dylaunator':>14}{'peak MB':>9}{'triangles':>11}  same as Triangle",
+             "-" * (width + 61)]
+    for r in rows:
+        same = {True: "yes", False: "NO", None: "-"}[r["same"]]
+        lines.append(f"{r['name']:<{width}}{r['seconds']:>9.3f}{r['seconds'] / base:>14.2f}"
+                     f"{r['peak_mb']:>9.1f}{r['triangles']:>11}  {same}")
+    lines.append("-" * (width + 61))
+    ours = min(by_name[k]["seconds"] for k in ("triangulate dc", "triangulate incremental"))
+    met = ours < base
+    lines.append(f"target: faster of dc/incremental beats dylaunator: {'met' if met else 'MISSED'} "
+                 f"({ours / base:.2f}x dylaunator)")
+    lines.append("peak MB: peak resident set size during the build minus the resident size before it, "
+                 "in a fresh subprocess per builder (Linux VmHWM after resetting it)")
+    return "\n".join(lines), met
+
+
+# --------------------------------------------------------------------------- structures
+
+def structures_table(n_ops: int) -> str:
+    """Time the same quad-edge workload (make, splice via connect, delete, onext walks) on
+    four layouts of the edge records."""
+    import array
+
+    def workload(make_store):
+        org, onext, oprev, append = make_store()
+        # A chain of edges spliced around a hub, then connect-like splices and deletions.
+        start = time.perf_counter()
+        for i in range(n_ops):
+            e = 2 * i
+            append(e)
+            if i:
+                x = e - 2                         # splice e after x around the hub
+                xn = onext[x]
+                onext[e] = xn; oprev[xn] = e
+                onext[x] = e; oprev[e] = x
+        total = 0
+        e = 0
+        for _ in range(n_ops):
+            e = onext[e]
+            total += org[e]
+        for i in range(1, n_ops, 2):              # unlink every other edge
+            e = 2 * i
+            nx, pv = onext[e], oprev[e]
+            onext[pv] = nx; oprev[nx] = pv
+        return time.perf_counter() - start
+
+    def lists():
+        org, onext, oprev = [], [], []
+        def append(e):
+            org.extend((e, e + 1)); onext.extend((e, e + 1)); oprev.extend((e, e + 1))
+        return org, onext, oprev, append
+
+    def arrays():
+        org, onext, oprev = array.array("q"), array.array("q"), array.array("q")
+        def append(e):
+            org.extend((e, e + 1)); onext.extend((e, e + 1)); oprev.extend((e, e + 1))
+        return org, onext, oprev, append
+
+    def numpy_arrays():
+        size = 2 * n_ops
+        org, onext, oprev = (np.zeros(size, dtype=np.int64) for _ in range(3))
+        def append(e):
+            org[e] = e; org[e + 1] = e + 1; onext[e] = e; onext[e + 1] = e + 1
+            oprev[e] = e; oprev[e + 1] = e + 1
+        return org, onext, oprev, append
+
+    class Edge:
+        __slots__ = ("org", "onext", "oprev")
+
+    def objects():
+        edges = []
+        class Field:
+            def __init__(self, attr):
+                self.attr = attr
+            def __getitem__(self, e):
+                return getattr(edges[e], self.attr)
+            def __setitem__(self, e, value):
+                setattr(edges[e], self.attr, value)
+        def append(e):
+            for k in (e, e + 1):
+                rec = Edge(); rec.org = k; rec.onext = k; rec.oprev = k
+                edges.append(rec)
+        return Field("org"), Field("onext"), Field("oprev"), append
+
+    rows = [("flat lists (used)", workload(lists)), ("array('q')", workload(arrays)),
+            ("numpy int64 arrays", workload(numpy_arrays)), ("object per edge (__slots__)", workload(objects))]
+    base = rows[0][1]
+    out = [f"quad-edge layouts: {n_ops} make/splice, {n_ops} onext steps, {n_ops // 2} unlinks",
+           f"{'':<30}{'seconds':>9}{'x lists':>9}", "-" * 48]
+    out += [f"{name:<30}{sec:>9.3f}{sec / base:>9.2f}" for name, sec in rows]
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    """Run the benchmark and print its tables; 0, 1 (``--strict`` and target missed), 2 usage."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--points", type=int, default=100_000, help="number of random points")
+    parser.add_argument("--repeat", type=int, default=3, help="interleaved repetitions (best kept)")
+    parser.add_argument("--seed", type=int, default=20240611, help="random seed of the points")
+    parser.add_argument("--quick", action="store_true", help="2e4 points, one repetition")
+    parser.add_argument("--strict", action="store_true", help="exit 1 if the target is missed")
+    parser.add_argument("--cuts", action="store_true", help="also time vertical-cuts divide and conquer")
+    parser.add_argument("--structures", action="store_true", help="also compare quad-edge layouts")
+    parser.add_argument("--child", help=argparse.SUPPRESS)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    if args.child:
+        return _child(args.child, args.points, args.seed)
+    if args.quick:
+        args.points, args.repeat = 20_000, 1
+    if args.points < 3 or args.repeat < 1:
+        print("bench_triangulate: --points must be >= 3 and --repeat >= 1", file=sys.stderr)
+        return 2
+    rows, facts = measure(args.points, args.repeat, args.seed, with_cuts=args.cuts)
+    table, met = format_table(rows, facts)
+    print(table)
+    if args.structures:
+        print()
+        print(structures_table(max(1000, args.points)))
+    return 1 if (args.strict and not met) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
