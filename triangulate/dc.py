@@ -423,5 +423,5 @@ def cut_order(n: int, frame_keys) -> list:
         segment = np.repeat(np.arange(len(lo), dtype=np.int64), sizes)
         # Fresh nodes are sorted in their frame; finished leaves keep their order.
         sort_key = np.where(np.repeat(fresh, sizes), keys[depth % 2][perm], position)
-        perm = perm[np.lexsort((sort_key, segment))]
+        perm = perm[np.argsort(segment * n + sort_key)]      # keys < n: one int64 sort
     return perm.tolist()
