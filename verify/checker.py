@@ -273,7 +273,7 @@ class _Context:
 def _check_input(ctx, sink, stats):
     nonfinite = np.flatnonzero(~np.isfinite(ctx.P).all(axis=1))
     sink.many("input", nonfinite, lambda i: (
-        f"point {i} has a non-finite coordinate ({ctx.P[i, 0]!r}, {ctx.P[i, 1]!r})",
+        f"point {i} has a non-finite coordinate ({float(ctx.P[i, 0])!r}, {float(ctx.P[i, 1])!r})",
         {"points": [int(i)]}, {"points": [ctx.pt(i)]}))
     if ctx.bad_index is not None:
         raw = np.asarray(ctx.source.triangles)
@@ -622,7 +622,7 @@ def _check_coverage(ctx, sink, stats):
             note = (f"; scipy's Delaunay lists it as coplanar (nearest vertex {vertex}, "
                     f"simplex {simplex})")
             cert["scipy_coplanar"] = {"nearest_simplex": simplex, "nearest_vertex": vertex}
-        return (f"point {i} ({P[i, 0]!r}, {P[i, 1]!r}) is not a vertex of any triangle and is not "
+        return (f"point {i} ({float(P[i, 0])!r}, {float(P[i, 1])!r}) is not a vertex of any triangle and is not "
                 f"an exact duplicate of one{note}", {"points": [i]}, cert)
     sink.many("coverage", ctx.missing, missing)
 

@@ -1,0 +1,80 @@
+"""Named regressions: scipy.spatial.Delaunay outputs found invalid on nearly degenerate inputs.
+
+Each case in tests/data/verify/ holds its points (float.hex, exact), the recipe
+that made them, scipy's output when the case was found (simplices and
+coplanar records) and the checks that output fails.  Two tests per case:
+
+- the frozen output must fail exactly the stored checks, with the stored
+  failure counts, and every certificate must hold under the Fraction oracle
+  (a regression test of the verifier, independent of the installed scipy);
+- scipy run now on the same points must still fail exactly the stored checks
+  (so that a scipy release that fixes it, or breaks it differently, is noticed).
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+import oracles
+import verify
+
+DATA = pathlib.Path(__file__).resolve().parent / "data" / "verify"
+CASES = sorted(p.stem for p in DATA.glob("scipy_*.json"))
+
+
+def load(name):
+    data = json.loads((DATA / f"{name}.json").read_text())
+    points = np.array([[float.fromhex(x), float.fromhex(y)] for x, y in data["points_hex"]])
+    return data, points
+
+
+def _coords(cert):
+    return [(float.fromhex(p["x_hex"]), float.fromhex(p["y_hex"])) for p in cert["points"]]
+
+
+def confirm_certificate(points, triangles, failure):
+    """Re-derive the failure's verdict from its certificate with the Fraction oracle."""
+    cert = failure.certificate
+    for p in cert.get("points", ()):
+        assert (float.fromhex(p["x_hex"]), float.fromhex(p["y_hex"])) == tuple(points[p["index"]])
+    if cert.get("predicate") == "incircle":
+        assert oracles.incircle(*[v for c in _coords(cert) for v in c]) == cert["sign"] == 1
+        assert oracles.orient2d(*[v for c in _coords(cert)[:3] for v in c]) == 1
+    elif cert.get("predicate") == "orient2d":
+        assert oracles.orient2d(*[v for c in _coords(cert) for v in c]) == cert["sign"]
+    if failure.check == "coverage":
+        (i,) = failure.indices["points"]
+        used = {tuple(points[v]) for v in np.unique(triangles)}
+        assert i not in set(np.unique(triangles).tolist()) and tuple(points[i]) not in used
+
+
+def test_there_are_cases():
+    assert len(CASES) >= 8
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_frozen_scipy_output_fails_exactly_the_stored_checks(name):
+    data, points = load(name)
+    triangles = np.array(data["scipy_simplices"], dtype=np.int64)
+    report = verify.check(points, triangles)
+    assert report.failed_checks == data["expected_failed_checks"]
+    counts = {c: len(report.failures_of(c)) + report.omitted.get(c, 0) for c in report.failed_checks}
+    assert counts == data["expected_failure_counts"]
+    for failure in report.failures:
+        confirm_certificate(points, triangles, failure)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_live_scipy_still_fails_the_same_checks(name):
+    from scipy.spatial import Delaunay
+
+    data, points = load(name)
+    report = verify.check(Delaunay(points))
+    assert report.failed_checks == data["expected_failed_checks"], report.format_text()
+    if "coverage" in report.failed_checks:
+        # the points left out are the ones scipy itself calls coplanar
+        assert all("coplanar" in f.message for f in report.failures_of("coverage"))
