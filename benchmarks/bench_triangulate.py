@@ -54,8 +54,8 @@ def _ours(method):
 def _dc_vertical(points):
     from triangulate import _common, dc
     prep = _common.prepare(points, "delaunay")
-    org, onext, oprev, edge = dc.build(prep.xs, prep.ys, list(range(len(prep.xs))))
-    ranked, _ = dc.extract(org, onext, oprev, edge)
+    mesh, edge = dc.build(prep.xs, prep.ys, list(range(len(prep.xs))))
+    ranked, _ = dc.extract(mesh, edge)
     return _common.canonical_triangles(ranked, prep.original)
 
 

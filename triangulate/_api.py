@@ -40,8 +40,8 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
         return degenerate_result(prep, method)
     if method == "dc":
         frame_keys = _quarter_turn_ranks(prep.xs, prep.ys)
-        org, onext, oprev, hull_edge = dc.build(prep.xs, prep.ys, frame_keys)
-        ranked, hull = dc.extract(org, onext, oprev, hull_edge)
+        mesh, hull_edge = dc.build(prep.xs, prep.ys, frame_keys)
+        ranked, hull = dc.extract(mesh, hull_edge)
     else:
         vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
         ranked, hull = incremental.extract(vert, twin, inf)

@@ -7,12 +7,12 @@ tangent, then zip upwards, choosing at each step between the left candidate
 (``lcand``) and the right one (``rcand``) with InCircle after deleting the
 candidates' edges that fail it.
 
-Quad-edge layout (see :mod:`triangulate.quadedge`): directed primal edges come
-in pairs ``e, e ^ 1`` (``sym``); ``org[e]`` is the origin, ``onext[e]`` the next
-edge counterclockwise around the origin and ``oprev[e]`` its inverse.  The dual
-edges are implicit: ``Rot`` of ``e`` has ``Onext`` equal to ``Rot`` of
-``oprev[e]`` reversed, so storing ``oprev`` stores the dual rings, and
-``lnext(e) = oprev[e ^ 1]``, ``rprev(e) = onext[e ^ 1]``.
+Quad-edge layout: the lists of a :class:`triangulate.quadedge.QuadEdgeMesh`,
+indexed by half-edge id (directed primal edges in pairs ``h, h ^ 1``, ``sym``):
+``org[h]`` is the origin, ``onext[h]`` the next half-edge counterclockwise
+around it and ``oprev[h]`` the inverse, which also stores the dual rings (see
+that module), so ``lnext(h) = oprev[h ^ 1]`` and ``rprev(h) = onext[h ^ 1]``.
+The merge loop inlines ``Connect`` and ``DeleteEdge`` on these lists.
 
 Every geometric decision is the exact sign of orient2d or of the symbolically
 perturbed incircle (``_common.incircle_sign``).  The hot loops inline the float
@@ -29,6 +29,7 @@ import predicates
 from predicates.bounds import INCIRCLE_A, ORIENT2D_A, UNDERFLOW_GUARD
 
 from ._common import incircle_sign
+from .quadedge import QuadEdgeMesh
 
 __all__ = ["build"]
 
@@ -36,16 +37,20 @@ __all__ = ["build"]
 def build(xs: list, ys: list, frame_keys: list):
     """Triangulate distinct, lexicographically sorted points (at least two).
 
-    Returns ``(org, onext, oprev, hull_edge)``: the quad-edge lists and the
-    counterclockwise convex hull edge out of the leftmost point (rank 0).
-    Deleted edges have ``org == -1``.
+    ``frame_keys[r]`` is the rank of point r in the order (y, -x) (the order
+    after a quarter turn), used by the horizontal cuts; ``list(range(n))``
+    gives vertical cuts only.  Returns ``(mesh, hull_edge)``: the
+    :class:`QuadEdgeMesh` and the half-edge id of the counterclockwise convex
+    hull edge out of the leftmost point (rank 0).  Deleted edges have
+    ``org == -1``.
     """
     n = len(xs)
     if n < 2:
         raise ValueError("dc.build() needs at least two distinct points")
-    org: list = []
-    onext: list = []
-    oprev: list = []
+    mesh = QuadEdgeMesh()
+    org = mesh.org
+    onext = mesh.ring_next
+    oprev = mesh.ring_prev
     orient = predicates.orient2d
     oa = ORIENT2D_A
     ia = INCIRCLE_A
@@ -63,28 +68,6 @@ def build(xs: list, ys: list, frame_keys: list):
         if -det > bound:
             return False
         return orient(px, py, xs[q], ys[q], rx, ry) > 0
-
-    def inside(a, b, c, d):
-        """Perturbed incircle(a, b, c, d) > 0 for counterclockwise a, b, c."""
-        dx = xs[d]; dy = ys[d]
-        adx = xs[a] - dx; ady = ys[a] - dy
-        bdx = xs[b] - dx; bdy = ys[b] - dy
-        cdx = xs[c] - dx; cdy = ys[c] - dy
-        bc1 = bdx * cdy; bc2 = cdx * bdy
-        ca1 = cdx * ady; ca2 = adx * cdy
-        ab1 = adx * bdy; ab2 = bdx * ady
-        alift = adx * adx + ady * ady
-        blift = bdx * bdx + bdy * bdy
-        clift = cdx * cdx + cdy * cdy
-        det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
-        p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
-        bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
-                 + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
-        if det > bound:
-            return True
-        if -det > bound:
-            return False
-        return incircle_sign(a, b, c, d, xs, ys) > 0
 
     def make_edge(a, b):
         e = len(org)
@@ -107,11 +90,15 @@ def build(xs: list, ys: list, frame_keys: list):
         return e
 
     def delete(e):
+        """DeleteEdge: unlink both directions from their rings; the edge is left
+        isolated (its own rings), as Splice would leave it, and marked deleted."""
         n1 = onext[e]; p1 = oprev[e]
         onext[p1] = n1; oprev[n1] = p1
         f = e ^ 1
         n1 = onext[f]; p1 = oprev[f]
         onext[p1] = n1; oprev[n1] = p1
+        onext[e] = oprev[e] = e
+        onext[f] = oprev[f] = f
         org[e] = -1; org[f] = -1
 
     key = (list(range(n)), frame_keys)
@@ -198,8 +185,9 @@ def build(xs: list, ys: list, frame_keys: list):
         if org[rdi] == org[rdo]:
             rdo = basel
 
-        # Zip upwards.  The filters of ccw() and inside() are inlined here (the
-        # hot loop): identical float formulas and bounds, the full predicate on doubt.
+        # Zip upwards.  The filters of ccw() and of the incircle test are inlined
+        # here (the hot loop): the formulas and bounds of predicates.orient2d and
+        # predicates.incircle, the full predicate (perturbed, for incircle) on doubt.
         while True:
             bo = org[basel]
             bd = org[basel ^ 1]
@@ -225,7 +213,7 @@ def build(xs: list, ys: list, frame_keys: list):
                     d = org[nxt ^ 1]
                     if d == bo:
                         break
-                    # inside(bd, bo, c, d)
+                    # d strictly inside circle(bd, bo, c)?
                     dx = xs[d]; dy = ys[d]
                     adx = bdx_ - dx; ady = bdy_ - dy
                     bdx = box - dx; bdy = boy - dy
@@ -282,7 +270,7 @@ def build(xs: list, ys: list, frame_keys: list):
                     d = org[nxt ^ 1]
                     if d == bd:
                         break
-                    # inside(bd, bo, c2, d)
+                    # d strictly inside circle(bd, bo, c2)?
                     dx = xs[d]; dy = ys[d]
                     adx = bdx_ - dx; ady = bdy_ - dy
                     bdx = box - dx; bdy = boy - dy
@@ -320,8 +308,7 @@ def build(xs: list, ys: list, frame_keys: list):
                         break
             if lvalid:
                 if rvalid:
-                    # Both valid: rcand wins iff its far end is inside circle(dest lcand, bd, bo),
-                    # inside(c, bd, bo, c2).
+                    # Both valid: rcand wins iff its far end c2 is inside circle(c, bd, bo).
                     adx = cx - c2x; ady = cy - c2y
                     bdx = bdx_ - c2x; bdy = bdy_ - c2y
                     cdx = box - c2x; cdy = boy - c2y
@@ -365,15 +352,16 @@ def build(xs: list, ys: list, frame_keys: list):
         return ldo, rdo
 
     ldo, _ = solve(0, n, 0)
-    return org, onext, oprev, ldo
+    return mesh, ldo
 
 
-def extract(org: list, onext: list, oprev: list, hull_edge: int):
-    """Triangles (ranks, counterclockwise) and the counterclockwise hull from a built structure.
+def extract(mesh: QuadEdgeMesh, hull_edge: int):
+    """Triangles (ranks, counterclockwise) and the counterclockwise hull from a built mesh.
 
     The outer face is the left face of ``sym(hull_edge)``; every other face of a
     triangulation of the convex hull is a triangle.
     """
+    org, oprev = mesh.org, mesh.ring_prev
     org_a = np.asarray(org, dtype=np.int64)
     oprev_a = np.asarray(oprev, dtype=np.int64)
     # Hull: walk the outer face (clockwise around the hull) and reverse.

@@ -68,8 +68,7 @@ def insertion_order(xs: list, ys: list, *, seed: int = 0) -> np.ndarray:
     n = len(xs)
     if n == 0:
         return np.zeros(0, dtype=np.int64)
-    x_rank = np.empty(n, dtype=np.int64)
-    x_rank[np.arange(n)] = np.arange(n)            # ranks are already in (x, y) order
+    x_rank = np.arange(n, dtype=np.int64)          # the points are ranked in (x, y) order
     y_order = np.lexsort((np.asarray(xs), np.asarray(ys)))
     y_rank = np.empty(n, dtype=np.int64)
     y_rank[y_order] = np.arange(n)

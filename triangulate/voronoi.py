@@ -92,7 +92,8 @@ def voronoi(points) -> Voronoi:
 
     xs, ys = prep.xs, prep.ys
     m = len(xs)
-    org, onext, oprev, hull_edge = dc.build(xs, ys, _quarter_turn_ranks(xs, ys))
+    mesh, hull_edge = dc.build(xs, ys, _quarter_turn_ranks(xs, ys))
+    org, onext, oprev = mesh.org, mesh.ring_next, mesh.ring_prev
     org_a = np.asarray(org, dtype=np.int64)
     oprev_a = np.asarray(oprev, dtype=np.int64)
     edges = np.arange(len(org_a), dtype=np.int64)
