@@ -1,0 +1,115 @@
+"""``circumspect verify``: check a triangulation file exactly and report.
+
+Exit status: 0 valid, 1 invalid (the report says why), 2 unusable input
+(unreadable or malformed files, a missing triangle file, bad options).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+from predicates import pointio
+
+from .checker import FAILURE_CAP, check
+
+_COMBINED = (".npz", ".json")
+
+
+def register(subparsers) -> None:
+    """Add the ``verify`` subcommand to ``subparsers`` (argparse)."""
+    p = subparsers.add_parser(
+        "verify", help="check a triangulation exactly (valid Delaunay?), with certificates",
+        description="Decide exactly whether TRIANGLES is a valid Delaunay triangulation of POINTS, "
+                    "check by check (input, orientation, edges, vertices, coverage, hull, euler, "
+                    "delaunay), with a certificate for every failure. POINTS: "
+                    f"{', '.join(pointio.POINT_SUFFIXES)}; TRIANGLES: "
+                    f"{', '.join(pointio.TRIANGLE_SUFFIXES)} (0-based rows of POINTS; .ele numbered "
+                    "like its .node). TRIANGLES may be omitted when POINTS is an .npz or .json file "
+                    "holding both 'points' and 'triangles'; the verifier never triangulates. Exit "
+                    "status: 0 valid, 1 invalid, 2 unusable input.")
+    p.add_argument("points", metavar="POINTS", help="point file (or .npz/.json holding both)")
+    p.add_argument("triangles", metavar="TRIANGLES", nargs="?", help="triangle file")
+    p.add_argument("--format", choices=("text", "json"), default="text",
+                   help="report format on standard output (default text)")
+    p.add_argument("--orientation", choices=("ccw", "cw", "auto"), default="ccw",
+                   help="required triangle orientation; auto accepts all-clockwise (default ccw)")
+    p.add_argument("--strict", action="store_true",
+                   help="reject cocircular ties (accepted and counted by default)")
+    p.add_argument("--max-failures", type=int, default=FAILURE_CAP, metavar="N",
+                   help=f"list at most N failures per check, count the rest (default {FAILURE_CAP})")
+    p.add_argument("--plot", metavar="FILE.png",
+                   help="draw the triangulation and the first geometric failure, zoomed (matplotlib)")
+    p.set_defaults(func=run)
+
+
+def _fail(message: str) -> int:
+    print(f"circumspect verify: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _holds_triangles(path: str) -> bool:
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix == ".npz":
+        import numpy as np
+
+        try:
+            with np.load(path) as archive:
+                return "triangles" in archive.files
+        except (OSError, ValueError):
+            return False
+    if suffix == ".json":
+        try:
+            with open(path, encoding="utf-8") as handle:
+                data = json.load(handle)
+        except (OSError, ValueError, UnicodeDecodeError):
+            return False
+        return isinstance(data, dict) and "triangles" in data
+    return False
+
+
+def run(args) -> int:
+    """Read the files, check, print the report; return the exit status."""
+    if args.max_failures < 1:
+        return _fail(f"--max-failures must be at least 1, got {args.max_failures}")
+    try:
+        points = pointio.read_points(args.points, finite=False)
+    except ValueError as exc:
+        return _fail(str(exc))
+    triangles_path = args.triangles
+    if triangles_path is None:
+        if os.path.splitext(args.points)[1].lower() not in _COMBINED or \
+                not _holds_triangles(args.points):
+            return _fail(f"no TRIANGLES file given and {args.points} holds no 'triangles'; the "
+                         f"verifier checks a triangulation, it never makes one: pass the triangle "
+                         f"file (e.g. from 'circumspect triangulate {args.points} -o out.ele')")
+        triangles_path = args.points
+    try:
+        triangles = pointio.read_triangles(triangles_path)
+    except ValueError as exc:
+        return _fail(str(exc))
+    try:
+        report = check(points, triangles, orientation=args.orientation, strict=args.strict,
+                       failure_cap=args.max_failures)
+    except ValueError as exc:
+        return _fail(str(exc))
+    report.stats["files"] = {"points": args.points, "triangles": triangles_path}
+    if args.format == "json":
+        print(report.to_json())
+    else:
+        print(f"circumspect verify {args.points}" +
+              (f" {args.triangles}" if args.triangles else ""))
+        print(report.format_text())
+    if args.plot:
+        try:
+            from .plot import plot_report
+        except ImportError as exc:
+            return _fail(f"--plot needs matplotlib ({exc})")
+        try:
+            plot_report(points, triangles, report, args.plot)
+        except (OSError, ValueError) as exc:
+            return _fail(f"cannot write the plot {args.plot}: {exc}")
+        if args.format == "text":
+            print(f"plot written to {args.plot}")
+    return 0 if report.ok else 1
