@@ -33,7 +33,7 @@ import numpy as np
 if __package__ in (None, ""):
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-import verify  # noqa: E402
+import verify
 
 
 def _build_triangle(points):
@@ -80,7 +80,7 @@ def measure(n_points: int, repeat: int, seed: int, with_scipy: bool = False):
     verify.check(points, triangles)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    facts = {"points": n_points, "triangles": int(len(triangles)), "repeat": repeat,
+    facts = {"points": n_points, "triangles": len(triangles), "repeat": repeat,
              "peak_mb": peak / 2 ** 20,
              "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
              "interior_edges": report.stats["interior_edges"]}
@@ -95,9 +95,9 @@ def format_table(best: dict, facts: dict) -> str:
     order += sorted((k for k in best if k.startswith("  verify:")),
                     key=lambda k: list(verify.CHECKS).index(k.split(": ")[1]))
     width = max(len(k) for k in order) + 2
-    lines = [f"verify benchmark: {facts['points']} uniform random points, {facts['triangles']} "
+    lines = [(f"verify benchmark: {facts['points']} uniform random points, {facts['triangles']} "
              f"triangles (Triangle), {facts['interior_edges']} interior edges; "
-             f"best of {facts['repeat']} interleaved runs",
+             f"best of {facts['repeat']} interleaved runs"),
              f"{'':<{width}}{'seconds':>10}{'x Triangle':>12}",
              "-" * (width + 22)]
     for key in order:

@@ -6,13 +6,13 @@ import json
 from fractions import Fraction
 
 import numpy as np
+import oracles
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-import oracles
-import verify
 from test_verify_helpers import grid, random_delaunay
+
+import verify
 
 
 @pytest.fixture(scope="module")

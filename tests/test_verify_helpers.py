@@ -7,7 +7,6 @@ geometric facts with the Fraction determinants of tests/oracles.py.
 from __future__ import annotations
 
 import numpy as np
-
 import oracles
 
 
@@ -39,7 +38,7 @@ def grid(rows, cols, flips=None):
     cocircular, so every diagonal is a cocircular tie and every choice is Delaunay.
     """
     P = np.array([[float(c), float(r)] for r in range(rows) for c in range(cols)])
-    idx = lambda r, c: r * cols + c  # noqa: E731
+    idx = lambda r, c: r * cols + c
     T = []
     for r in range(rows - 1):
         for c in range(cols - 1):

@@ -12,12 +12,19 @@ import math
 
 import numpy as np
 import pytest
+from test_verify_helpers import (
+    boundary_vertices,
+    edge_map,
+    grid,
+    interior_edges,
+    oracle_delaunay_violations,
+    orient,
+    random_delaunay,
+    star_of,
+    third,
+)
 
 import verify
-from test_verify_helpers import (
-    boundary_vertices, edge_map, grid, incircle, interior_edges, oracle_delaunay_violations,
-    orient, random_delaunay, star_of, third,
-)
 
 
 @pytest.fixture(scope="module")

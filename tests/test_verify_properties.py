@@ -15,14 +15,14 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+import oracles
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-
-import oracles
-import verify
 from test_verify_helpers import grid
 
-SETTINGS = dict(deadline=None, max_examples=120, suppress_health_check=[HealthCheck.too_slow])
+import verify
+
+SETTINGS = {"deadline": None, "max_examples": 120, "suppress_health_check": [HealthCheck.too_slow]}
 
 
 # --------------------------------------------------------------------------- brute-force oracle

@@ -17,9 +17,9 @@ import json
 import pathlib
 
 import numpy as np
+import oracles
 import pytest
 
-import oracles
 import verify
 
 DATA = pathlib.Path(__file__).resolve().parent / "data" / "verify"

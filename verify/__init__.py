@@ -17,5 +17,14 @@ from .adapters import from_delaunator
 from .checker import FAILURE_CAP, PREREQUISITES, assert_valid, check, hull_position
 from .report import CHECKS, Failure, Report
 
-__all__ = ["check", "assert_valid", "from_delaunator", "Report", "Failure", "CHECKS",
-           "PREREQUISITES", "FAILURE_CAP", "hull_position"]
+__all__ = [
+           "CHECKS",
+           "FAILURE_CAP",
+           "PREREQUISITES",
+           "Failure",
+           "Report",
+           "assert_valid",
+           "check",
+           "from_delaunator",
+           "hull_position",
+]

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["from_delaunator", "resolve", "Source"]
+__all__ = ["Source", "from_delaunator", "resolve"]
 
 
 class Source:

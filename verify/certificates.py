@@ -12,7 +12,7 @@ from __future__ import annotations
 import predicates
 from predicates import exact as _exact
 
-__all__ = ["point_record", "orient2d_certificate", "incircle_certificate", "fraction_text"]
+__all__ = ["fraction_text", "incircle_certificate", "orient2d_certificate", "point_record"]
 
 _ORIENT_MEANING = {1: "a, b, c turn counterclockwise", -1: "a, b, c turn clockwise",
                    0: "a, b, c are collinear"}

@@ -35,11 +35,13 @@ import predicates
 
 from .adapters import resolve
 from .certificates import (
-    incircle_certificate, orient2d_certificate, point_record,
+    incircle_certificate,
+    orient2d_certificate,
+    point_record,
 )
 from .report import CHECKS, Failure, Report
 
-__all__ = ["check", "assert_valid", "PREREQUISITES", "FAILURE_CAP"]
+__all__ = ["FAILURE_CAP", "PREREQUISITES", "assert_valid", "check"]
 
 FAILURE_CAP = 20
 
@@ -282,9 +284,9 @@ def _check_input(ctx, sink, stats):
         def out_of_range(t):
             given = [int(v) if float(v) == int(v) else v for v in raw[t].tolist()]
             wrong = [given[j] for j in range(3) if ctx.bad_index[t, j]]
-            return (f"triangle {t} {tuple(given)} refers to point"
+            return ((f"triangle {t} {tuple(given)} refers to point"
                     f"{'s' if len(wrong) > 1 else ''} {', '.join(map(str, wrong))}, but point "
-                    f"indices run from 0 to {ctx.n - 1}",
+                    f"indices run from 0 to {ctx.n - 1}"),
                     {"triangles": [int(t)]}, {"triangle": given, "points_available": ctx.n})
         sink.many("input", rows, out_of_range)
     T = ctx.T
@@ -459,8 +461,8 @@ def _check_edges(ctx, sink, stats):
     def over_used(i):
         u, v = int(c_lo[i]), int(c_hi[i])
         tris = owners[(u, v)]
-        return (f"edge ({u}, {v}) is a side of {int(sizes[starts == crowded[i]][0])} triangles "
-                f"({', '.join(map(str, tris))}); an edge belongs to one or two triangles",
+        return ((f"edge ({u}, {v}) is a side of {int(sizes[starts == crowded[i]][0])} triangles "
+                f"({', '.join(map(str, tris))}); an edge belongs to one or two triangles"),
                 {"triangles": tris, "points": [u, v]},
                 {"edge": [u, v], "triangles": {t: ctx.tri(t) for t in tris}})
     sink.many("edges", np.arange(crowded.size), over_used)
@@ -471,8 +473,8 @@ def _check_edges(ctx, sink, stats):
         identical = len({tuple(sorted(ctx.tri(t))) for t in tris}) == 1
         why = ("the same triangle is listed twice" if identical else
                "neighbouring triangles must traverse their common edge in opposite directions")
-        return (f"triangles {', '.join(map(str, tris))} both traverse edge ({u}, {v}) from {u} to "
-                f"{v}: {why}",
+        return ((f"triangles {', '.join(map(str, tris))} both traverse edge ({u}, {v}) from {u} to "
+                f"{v}: {why}"),
                 {"triangles": tris, "points": [u, v]},
                 {"edge_directed": [u, v], "triangles": {t: ctx.tri(t) for t in tris}})
     sink.many("edges", bad, same_direction)
@@ -538,8 +540,8 @@ def _check_vertices(ctx, sink, stats):
     def bowtie(v):
         out = sorted(int(w) for w in b_to[b_from == v])
         ts = triangles_at(v)
-        return (f"vertex {v} is shared by {fans_open[v]} separate fans of triangles (a bow-tie): "
-                f"{fans_open[v]} boundary edges leave it, to {', '.join(map(str, out))}",
+        return ((f"vertex {v} is shared by {fans_open[v]} separate fans of triangles (a bow-tie): "
+                f"{fans_open[v]} boundary edges leave it, to {', '.join(map(str, out))}"),
                 {"points": [int(v)], "triangles": ts[:50].tolist()},
                 {"points": [ctx.pt(v)], "boundary_edges_from_vertex": [[int(v), w] for w in out],
                  "triangles": {int(t): ctx.tri(t) for t in ts[:12]}})
@@ -549,8 +551,8 @@ def _check_vertices(ctx, sink, stats):
 
     def wound(v):
         ts = triangles_at(v)
-        return (f"the {ts.size} triangles around interior vertex {v} wind {wraps[v]} times around "
-                f"it (several fans, or a star that wraps more than once), not once",
+        return ((f"the {ts.size} triangles around interior vertex {v} wind {wraps[v]} times around "
+                f"it (several fans, or a star that wraps more than once), not once"),
                 {"points": [int(v)], "triangles": ts[:50].tolist()},
                 {"points": [ctx.pt(v)], "winding": int(wraps[v]),
                  "triangles_crossing_ray_+x": crossing(v),
@@ -574,8 +576,8 @@ def _check_vertices(ctx, sink, stats):
     def boundary_wound(i):
         v = int(bv[i])
         ts = triangles_at(v)
-        return (f"the fan of triangles at boundary vertex {v} (from {int(w0[i])} round to "
-                f"{int(wk[i])}) turns through more than a full turn or contains a closed fan",
+        return ((f"the fan of triangles at boundary vertex {v} (from {int(w0[i])} round to "
+                f"{int(wk[i])}) turns through more than a full turn or contains a closed fan"),
                 {"points": [v], "triangles": ts[:50].tolist()},
                 {"points": [ctx.pt(v), ctx.pt(w0[i], "first neighbour"),
                             ctx.pt(wk[i], "last neighbour")],
@@ -596,7 +598,7 @@ def _as_complex(xy):
 
 
 def _check_coverage(ctx, sink, stats):
-    P, n = ctx.P, ctx.n
+    P = ctx.P
     if ctx.m == 0:
         _check_empty(ctx, sink, stats)
         return
@@ -622,8 +624,8 @@ def _check_coverage(ctx, sink, stats):
             note = (f"; scipy's Delaunay lists it as coplanar (nearest vertex {vertex}, "
                     f"simplex {simplex})")
             cert["scipy_coplanar"] = {"nearest_simplex": simplex, "nearest_vertex": vertex}
-        return (f"point {i} ({float(P[i, 0])!r}, {float(P[i, 1])!r}) is not a vertex of any triangle and is not "
-                f"an exact duplicate of one{note}", {"points": [i]}, cert)
+        return ((f"point {i} ({float(P[i, 0])!r}, {float(P[i, 1])!r}) is not a vertex of any triangle and is not "
+                f"an exact duplicate of one{note}"), {"points": [i]}, cert)
     sink.many("coverage", ctx.missing, missing)
 
 
@@ -683,8 +685,8 @@ def _check_hull(ctx, sink, stats):
     backwards = (turn == 0) & ((sx1 != sx2) | (sy1 != sy2))
     right = np.flatnonzero(turn < 0)
     sink.many("hull", right, lambda i: (
-        f"the boundary turns right at vertex {v[i]} (from {u[i]} to {w[i]}): it is not convex, so "
-        f"it is not the convex hull (a reflex boundary vertex, or a hole)",
+        (f"the boundary turns right at vertex {v[i]} (from {u[i]} to {w[i]}): it is not convex, so "
+        f"it is not the convex hull (a reflex boundary vertex, or a hole)"),
         {"points": [int(u[i]), int(v[i]), int(w[i])]},
         orient2d_certificate(P, [u[i], v[i], w[i]])))
     sink.many("hull", np.flatnonzero(backwards), lambda i: (
@@ -832,13 +834,13 @@ def _check_points_against_hull(ctx, sink, cycle):
     P = ctx.P
     status, e_from, e_to = hull_position(P, cycle, q)
     sink.many("hull", np.flatnonzero(status == -1), lambda i: (
-        f"point {q[i]} lies strictly outside boundary edge ({e_from[i]}, {e_to[i]}): the boundary "
-        f"is not the convex hull of the points",
+        (f"point {q[i]} lies strictly outside boundary edge ({e_from[i]}, {e_to[i]}): the boundary "
+        f"is not the convex hull of the points"),
         {"points": [int(q[i]), int(e_from[i]), int(e_to[i])]},
         orient2d_certificate(P, [e_from[i], e_to[i], q[i]])))
     sink.many("hull", np.flatnonzero(status == 1), lambda i: (
-        f"point {q[i]} lies strictly inside boundary edge ({e_from[i]}, {e_to[i]}) but is not a "
-        f"vertex there",
+        (f"point {q[i]} lies strictly inside boundary edge ({e_from[i]}, {e_to[i]}) but is not a "
+        f"vertex there"),
         {"points": [int(q[i]), int(e_from[i]), int(e_to[i])]},
         orient2d_certificate(P, [e_from[i], e_to[i], q[i]])))
 

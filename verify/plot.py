@@ -20,7 +20,7 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["plot_report", "pick_failure"]
+__all__ = ["pick_failure", "plot_report"]
 
 _PRECISION_BITS = 400        # mpmath precision of the zoom geometry
 _PREFERENCE = ("delaunay", "hull", "orientation", "coverage")
@@ -196,7 +196,7 @@ def _zoom(ax, P, T, failure):
     extent = max(max(abs(x - focus[0]), abs(y - focus[1])) for x, y in coords) * 1.15
     segments = []
     if incircle:
-        a, b, c, d = coords
+        a, b, c = coords[:3]
         ux, uy = _circumcenter(a, b, c)
         cx = mp.mpf(ux.numerator) / ux.denominator - fx
         cy = mp.mpf(uy.numerator) / uy.denominator - fy
@@ -234,8 +234,8 @@ def _zoom(ax, P, T, failure):
         others = [pts[j][2] for j in range(3) if j != i]
         segments.append(((qr[0] - far * (sr[0] - qr[0]), qr[1] - far * (sr[1] - qr[1])),
                          (sr[0] + far * (sr[0] - qr[0]), sr[1] + far * (sr[1] - qr[1])),
-                         f"line through {others[0].get('role', '')} = {others[0]['index']} and "
-                         f"{others[1].get('role', '')} = {others[1]['index']}"))
+                         (f"line through {others[0].get('role', '')} = {others[0]['index']} and "
+                         f"{others[1].get('role', '')} = {others[1]['index']}")))
         if failure.check == "orientation":
             triangles = [(0, 1, 2)]               # the triangle itself
         elif failure.check == "hull" and ("turns" in failure.message or "doubles" in failure.message):
