@@ -32,9 +32,9 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:  # a fresh clone without an install still finds the packages
     sys.path.insert(0, _ROOT)
 
-from fuzz import campaign as C  # noqa: E402
-from fuzz import strategies as S  # noqa: E402
-from fuzz.targets import make_runner, resolve_target, run_target  # noqa: E402
+from fuzz import campaign as C
+from fuzz import strategies as S
+from fuzz.targets import make_runner, resolve_target, run_target
 
 TARGET_CASES_PER_SECOND = 100.0
 POINTS = 50
@@ -90,8 +90,9 @@ def main(argv=None) -> int:
         try:
             C._run_cases(args.seed, 0, len(families), families, POINTS, runner)  # warm-up (imports, child)
             outcome = []
-            seconds = _best(lambda: outcome.append(C._run_cases(args.seed, 0, cases, families, POINTS, runner)),
-                            args.repeat)
+            def one_run(outcome=outcome, runner=runner):
+                outcome.append(C._run_cases(args.seed, 0, cases, families, POINTS, runner))
+            seconds = _best(one_run, args.repeat)
         finally:
             runner.close()
         rates[name] = cases / seconds

@@ -145,7 +145,7 @@ def _simplify_pass(best: np.ndarray, fails) -> np.ndarray:
                 best = candidate
                 break
         else:
-            def with_bits(b, row=row, col=col, x=x):
+            def with_bits(b, row=row, col=col, x=x, best=best):
                 candidate = best.copy()
                 candidate[row, col] = round_to_bits(x, b)
                 return candidate

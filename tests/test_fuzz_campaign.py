@@ -99,7 +99,8 @@ def test_dedupe_by_signature(tmp_path):
 
 
 def test_workers_give_the_same_counts_as_one_process(tmp_path):
-    kwargs = dict(target="naive", cases=24, seed=5, points=20, families=SMOKE_FAMILIES, shrink_seconds=0)
+    kwargs = {"target": "naive", "cases": 24, "seed": 5, "points": 20, "families": SMOKE_FAMILIES,
+              "shrink_seconds": 0}
     one = C.run_campaign(_quiet(corpus=tmp_path / "one", **kwargs), out=io.StringIO())
     two = C.run_campaign(_quiet(corpus=tmp_path / "two", workers=2, **kwargs), out=io.StringIO())
     assert one.table == two.table and one.failures == two.failures > 0

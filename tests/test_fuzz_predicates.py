@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import io
 import json
+import math
 
-import numpy as np
 import pytest
 
 import predicates
@@ -26,10 +27,10 @@ def sometimes_raises(*args):
 @pytest.mark.parametrize("predicate", sorted(PREDICATE_ARITY))
 def test_naive_predicates_mismatch_and_ours_do_not(predicate, tmp_path):
     naive = predfuzz.fuzz_predicates(f"predicates.naive:{predicate}", predicate, cases=1600,
-                                     corpus=tmp_path, out=open("/dev/null", "w"))
+                                     corpus=tmp_path, out=io.StringIO())
     assert naive.mismatches > 0 and naive.exit_status == 1
     ours = predfuzz.fuzz_predicates(f"predicates:{predicate}", predicate, cases=1600,
-                                    out=open("/dev/null", "w"))
+                                    out=io.StringIO())
     assert ours.mismatches == 0 and ours.exit_status == 0
     # Every stored reproducer is a genuine mismatch against the exact sign.
     files = sorted(tmp_path.glob("*.json"))
@@ -40,13 +41,13 @@ def test_naive_predicates_mismatch_and_ours_do_not(predicate, tmp_path):
         exact = getattr(predicates.exact, predicate)(*args)
         assert exact == data["expected"]
         value = getattr(predicates.naive, predicate)(*args)
-        assert value != value or (value > 0) - (value < 0) == data["got"] != exact
+        assert math.isnan(value) or (value > 0) - (value < 0) == data["got"] != exact
         assert data["shrunk"] is True
-    assert replay(tmp_path, out=open("/dev/null", "w")) == 1
+    assert replay(tmp_path, out=io.StringIO()) == 1
 
 
 def test_convention_negated():
-    out = open("/dev/null", "w")
+    out = io.StringIO()
     right = predfuzz.fuzz_predicates("test_fuzz_predicates:negated_incircle", "incircle", cases=800,
                                      convention="negated", out=out)
     assert right.mismatches == 0
@@ -62,7 +63,7 @@ def test_classify_kinds_and_exceptions():
     assert predfuzz.classify(lambda *a: -1.0, exact, [0, 0, 1, 0, 0, 1], negated=False)[0] == "flipped"
     assert predfuzz.classify(lambda *a: float("nan"), exact, [0, 0, 1, 0, 0, 1], negated=False)[0] == "nan"
     result = predfuzz.fuzz_predicates("test_fuzz_predicates:sometimes_raises", "orient2d", cases=400,
-                                      out=open("/dev/null", "w"))
+                                      out=io.StringIO())
     assert result.mismatches == sum(r.get("exception", 0) for r in result.table.values()) > 0
 
 
@@ -81,5 +82,5 @@ def test_pyrobust_incircle_is_caught():
     # The peer package converts through str()/limited precision: wrong signs on near-degenerate input.
     pytest.importorskip("pyrobust_predicates")
     result = predfuzz.fuzz_predicates("pyrobust_predicates:incircle", "incircle", cases=2000,
-                                      families=("near-degenerate",), out=open("/dev/null", "w"))
+                                      families=("near-degenerate",), out=io.StringIO())
     assert result.mismatches > 0

@@ -8,8 +8,8 @@ every one of those point sets.
 
 from __future__ import annotations
 
+import contextlib
 import io
-import json
 from pathlib import Path
 
 import pytest
@@ -72,8 +72,7 @@ def test_snippets_are_paste_ready():
     for path, data in ENTRIES:
         if data["target"] != "scipy" or data["report"] is None:
             continue
-        import contextlib
         buffer = io.StringIO()
         with contextlib.redirect_stdout(buffer):
-            exec(compile(data["python"], path.name, "exec"), {})
+            exec(compile(data["python"], path.name, "exec"), {})  # noqa: S102 - the snippet is the subject
         assert buffer.getvalue().splitlines()[0] == repr(data["checks"])
