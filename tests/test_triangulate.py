@@ -134,6 +134,8 @@ def test_equal_to_triangle_package_in_general_position(seed, method):
     ("tiny", integer_grid(12) * 2.0 ** -1070),
     ("huge", integer_grid(12) * 2.0 ** 1000),
     ("huge-random", (np.random.default_rng(5).random((300, 2)) - 0.5) * 2.0 ** 1020),
+    ("max-range", (np.random.default_rng(8).random((200, 2)) - 0.5) * 2 * 1.7976931348623157e308),
+    ("max-range-grid", (integer_grid(8) - 3.5) * 2.0 ** 1020),
     ("subnormal-random", np.random.default_rng(6).integers(0, 2 ** 20, (300, 2)) * 2.0 ** -1074),
     ("mixed-scale", np.vstack([integer_grid(5) * 2.0 ** -1000, integer_grid(5) * 2.0 ** 1000])),
     ("near-collinear", np.column_stack([np.arange(100.0), np.arange(100.0) * (1 + 2.0 ** -52)])),
@@ -214,6 +216,20 @@ def test_collinear_hull_points_are_hull_vertices():
        st.integers(0, 2 ** 32 - 1))
 @settings(max_examples=60, deadline=None)
 def test_random_float_sets_agree_and_validate(points, seed):
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    tri = shuffled_equal(pts, seed=seed)
+    check_triangulation(tri)
+
+
+wide = st.one_of(st.floats(-1e-300, 1e-300), st.floats(-1.7976931348623157e308, 1.7976931348623157e308),
+                 st.integers(-3, 3).map(float), st.integers(-3, 3).map(lambda k: k * 5e-324))
+
+
+@given(st.lists(st.tuples(wide, wide), min_size=0, max_size=25), st.integers(0, 2 ** 32 - 1))
+@settings(max_examples=60, deadline=None)
+def test_random_sets_across_the_whole_double_range(points, seed):
+    # Mixes subnormals, values near overflow and small integers: the float filters
+    # overflow or underflow and every decision must come from the exact stages.
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     tri = shuffled_equal(pts, seed=seed)
     check_triangulation(tri)
