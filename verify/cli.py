@@ -95,12 +95,16 @@ def run(args) -> int:
     except ValueError as exc:
         return _fail(str(exc))
     report.stats["files"] = {"points": args.points, "triangles": triangles_path}
-    if args.format == "json":
-        print(report.to_json())
-    else:
-        print(f"circumspect verify {args.points}" +
-              (f" {args.triangles}" if args.triangles else ""))
-        print(report.format_text())
+    try:
+        if args.format == "json":
+            print(report.to_json())
+        else:
+            print(f"circumspect verify {args.points}" +
+                  (f" {args.triangles}" if args.triangles else ""))
+            print(report.format_text())
+        sys.stdout.flush()
+    except BrokenPipeError:   # e.g. piped into head: the verdict still goes out as the status
+        sys.stdout = open(os.devnull, "w")   # noqa: SIM115 - keep Python's exit flush quiet
     if args.plot:
         try:
             from .plot import plot_report

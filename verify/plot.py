@@ -7,9 +7,10 @@ failure, the line and the point off it for an orientation or hull failure.
 The zoom is sized by the true gap (computed from exact rationals with mpmath
 at high precision) so that a violation of an ulp is as visible as a large
 one; everything in that panel is drawn in offsets from the point of
-interest, computed at high precision before rounding, so no coordinate
-cancellation blurs it.  Drawing decides nothing: the verdicts are the exact
-ones of the report.
+interest, computed exactly or at a precision chosen from the ratio of the
+configuration's size to the window's, and plotted in units of a power of
+two, so neither cancellation nor subnormal offsets blur it.  Drawing
+decides nothing: the verdicts are the exact ones of the report.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ import numpy as np
 
 __all__ = ["pick_failure", "plot_report"]
 
-_PRECISION_BITS = 400        # mpmath precision of the zoom geometry
 _PREFERENCE = ("delaunay", "hull", "orientation", "coverage")
 
 
@@ -110,11 +110,11 @@ def _overview(ax, P, T, report, failure, limit):
 
 # --------------------------------------------------------------------------- zoom geometry
 
-def _mp():
+def _mp(bits):
     import mpmath
 
     ctx = mpmath.MPContext()
-    ctx.prec = _PRECISION_BITS
+    ctx.prec = bits
     return ctx
 
 
@@ -132,11 +132,15 @@ def _circumcenter(a, b, c):
     return ux, uy
 
 
-def _focus_point(failure):
+def _focus_index(failure):
     pts = _cert_points(failure)
     if failure.certificate["predicate"] == "incircle":
-        return pts[3][:2]
-    return pts[_closest_to_line(pts)][:2]
+        return 3
+    return _closest_to_line(pts)
+
+
+def _focus_point(failure):
+    return _cert_points(failure)[_focus_index(failure)][:2]
 
 
 def _closest_to_line(pts):
@@ -153,13 +157,6 @@ def _closest_to_line(pts):
         if best_d2 is None or d2 < best_d2:
             best, best_d2 = i, d2
     return best
-
-
-def _window(mp, gap, focus, extent):
-    """Half-width of the zoom: a few times the gap, at least a few ulps, at most the extent."""
-    ulps = 8 * math.ulp(max(abs(focus[0]), abs(focus[1]), math.ulp(0.0)))
-    w = max(mp.mpf(6) * gap, mp.mpf(ulps))
-    return min(w, mp.mpf(extent)) if extent > 0 else w
 
 
 def _clip(mp, p, q, w):
@@ -181,102 +178,132 @@ def _clip(mp, p, q, w):
     return ((p[0] + t0 * dx, p[1] + t0 * dy), (p[0] + t1 * dx, p[1] + t1 * dy))
 
 
+def _log2(x: Fraction) -> int:
+    """floor(log2(x)) for a positive Fraction, exactly."""
+    k = x.numerator.bit_length() - x.denominator.bit_length()
+    return k if Fraction(2) ** k <= x else k - 1
+
+
 def _zoom(ax, P, T, failure):
-    mp = _mp()
+    """The zoom panel: every length is computed exactly (Fractions) or at a precision chosen
+    from the scale ratio, then plotted in units of a power of two near the window size."""
     pts = _cert_points(failure)
     cert = failure.certificate
     incircle = cert["predicate"] == "incircle"
-    focus = _focus_point(failure)
-    fx, fy = mp.mpf(focus[0]), mp.mpf(focus[1])
+    fi = _focus_index(failure)
+    focus = pts[fi][:2]
+    F = (Fraction(focus[0]), Fraction(focus[1]))
+    rel_exact = [(Fraction(x) - F[0], Fraction(y) - F[1]) for x, y, _ in pts]
+    extent = max(max(abs(x), abs(y)) for x, y in rel_exact) * Fraction(23, 20)
+    if incircle:
+        ux, uy = _circumcenter(*[p[:2] for p in pts[:3]])
+        c = (ux - F[0], uy - F[1])
+        r2 = (rel_exact[0][0] - c[0]) ** 2 + (rel_exact[0][1] - c[1]) ** 2
+        d2 = c[0] ** 2 + c[1] ** 2
+        gap_num, gap_den = abs(d2 - r2), None          # gap = |d2 - r2| / (sqrt d2 + sqrt r2)
+        scale = max(abs(c[0]), abs(c[1]), extent, Fraction(1, 2 ** 1074))
+    else:
+        q, s = (rel_exact[j] for j in range(3) if j != fi)
+        length2 = (s[0] - q[0]) ** 2 + (s[1] - q[1]) ** 2
+        cross = (s[0] - q[0]) * (-q[1]) - (s[1] - q[1]) * (-q[0])
+        gap_num, gap_den = abs(cross), length2          # gap = |cross| / sqrt(length2)
+        scale = max(extent, Fraction(1, 2 ** 1074))
+    # Precision: enough bits to resolve the window at the scale of the configuration.
+    rough = _mp(200)
+    if incircle:
+        gap = rough.mpf(gap_num.numerator) / gap_num.denominator / (
+            rough.sqrt(rough.mpf(d2.numerator) / d2.denominator)
+            + rough.sqrt(rough.mpf(r2.numerator) / r2.denominator))
+    else:
+        gap = (rough.mpf(gap_num.numerator) / gap_num.denominator
+               / rough.sqrt(rough.mpf(gap_den.numerator) / gap_den.denominator)) if gap_den else 0
+    if gap > 0:
+        w_exp = int(rough.floor(rough.log(6 * gap, 2))) + 1
+    else:   # an exact tie: show a few ulps around the point
+        w_exp = math.frexp(8 * math.ulp(max(abs(focus[0]), abs(focus[1]), math.ulp(0.0))))[1]
+    w_exp = min(w_exp, _log2(extent) + 1) if extent > 0 else w_exp
+    bits = 120 + max(0, _log2(scale) - w_exp)
+    mp = _mp(bits)
+    w = mp.mpf(2) ** w_exp
+    unit = w                                             # plot coordinates in units of 2**w_exp
 
-    def rel(xy):
-        return (mp.mpf(xy[0]) - fx, mp.mpf(xy[1]) - fy)
+    def to_mp(xy):
+        return (mp.mpf(xy[0].numerator) / xy[0].denominator,
+                mp.mpf(xy[1].numerator) / xy[1].denominator)
 
-    coords = [p[:2] for p in pts]
-    extent = max(max(abs(x - focus[0]), abs(y - focus[1])) for x, y in coords) * 1.15
+    rel = [to_mp(p) for p in rel_exact]
     segments = []
     if incircle:
-        a, b, c = coords[:3]
-        ux, uy = _circumcenter(a, b, c)
-        cx = mp.mpf(ux.numerator) / ux.denominator - fx
-        cy = mp.mpf(uy.numerator) / uy.denominator - fy
-        r = mp.sqrt((mp.mpf(a[0]) - fx - cx) ** 2 + (mp.mpf(a[1]) - fy - cy) ** 2)
-        dist = mp.sqrt(cx ** 2 + cy ** 2)
-        gap = abs(r - dist)
-        w = _window(mp, gap, focus, extent)
+        cx, cy = to_mp(c)
+        r = mp.sqrt(mp.mpf(r2.numerator) / r2.denominator)
+        dist = mp.sqrt(mp.mpf(d2.numerator) / d2.denominator)
         theta = mp.atan2(-cy, -cx)
         span = min(mp.pi, 4 * w / r)
-        ts = [theta - span + 2 * span * i / 600 for i in range(601)]
-        arc = [(cx + r * mp.cos(t), cy + r * mp.sin(t)) for t in ts]
-        # shade the inside: close the arc with a band pushed towards the centre
+        arc = [(cx + r * mp.cos(t), cy + r * mp.sin(t))
+               for t in (theta - span + 2 * span * i / 600 for i in range(601))]
         if dist:
             ix, iy = cx / dist * 3 * w, cy / dist * 3 * w
             band = arc + [(arc[-1][0] + ix, arc[-1][1] + iy), (arc[0][0] + ix, arc[0][1] + iy)]
         else:
             band = arc
-        ax.fill([float(x) for x, _ in band], [float(y) for _, y in band], color="tab:blue",
-                alpha=0.12, label="inside the circumcircle of a, b, c")
-        ax.plot([float(x) for x, _ in arc], [float(y) for _, y in arc], color="tab:blue",
-                linewidth=1.2)
-        triangles = [(0, 1, 2), (1, 0, 3)]
-        note = f"d is {'inside' if cert['sign'] > 0 else 'on' if cert['sign'] == 0 else 'outside'}" \
-               f" the circle by {mp.nstr(gap, 3)} (radius {mp.nstr(r, 6)})"
+        ax.fill([float(x / unit) for x, _ in band], [float(y / unit) for _, y in band],
+                color="tab:blue", alpha=0.12, label="inside the circumcircle of a, b, c")
+        ax.plot([float(x / unit) for x, _ in arc], [float(y / unit) for _, y in arc],
+                color="tab:blue", linewidth=1.2)
+        sides = [(0, 1, 2), (1, 0, 3)]
+        where = "inside" if cert["sign"] > 0 else "on" if cert["sign"] == 0 else "outside"
+        note = f"d is {where} the circle by {mp.nstr(gap, 3)} (radius {mp.nstr(r, 6)})"
     else:
-        i = _closest_to_line(pts)
-        q, s = (coords[j] for j in range(3) if j != i)
-        qr, sr = rel(q), rel(s)
-        length = mp.sqrt((sr[0] - qr[0]) ** 2 + (sr[1] - qr[1]) ** 2)
-        cross = (sr[0] - qr[0]) * (-qr[1]) - (sr[1] - qr[1]) * (-qr[0])
-        gap = abs(cross) / length if length else mp.mpf(0)
-        w = _window(mp, gap, focus, extent)
-        # the full line through the other two, so the side the point is on is visible
+        qi, si = (j for j in range(3) if j != fi)
+        q, s = rel[qi], rel[si]
+        length = mp.sqrt((s[0] - q[0]) ** 2 + (s[1] - q[1]) ** 2)
+        # the whole line through the other two, so the side the point is on is visible
         far = 4 * w / length if length else mp.mpf(0)
-        others = [pts[j][2] for j in range(3) if j != i]
-        segments.append(((qr[0] - far * (sr[0] - qr[0]), qr[1] - far * (sr[1] - qr[1])),
-                         (sr[0] + far * (sr[0] - qr[0]), sr[1] + far * (sr[1] - qr[1])),
-                         (f"line through {others[0].get('role', '')} = {others[0]['index']} and "
-                         f"{others[1].get('role', '')} = {others[1]['index']}")))
+        a_rec, b_rec = pts[qi][2], pts[si][2]
+        segments.append(((q[0] - far * (s[0] - q[0]), q[1] - far * (s[1] - q[1])),
+                         (s[0] + far * (s[0] - q[0]), s[1] + far * (s[1] - q[1])),
+                         (f"line through {a_rec.get('role', '')} = {a_rec['index']} and "
+                          f"{b_rec.get('role', '')} = {b_rec['index']}")))
         if failure.check == "orientation":
-            triangles = [(0, 1, 2)]               # the triangle itself
+            sides = [(0, 1, 2)]               # the triangle itself
         elif failure.check == "hull" and ("turns" in failure.message or "doubles" in failure.message):
-            triangles = [(0, 1), (1, 2)]           # the two boundary edges at the turn
+            sides = [(0, 1), (1, 2)]           # the two boundary edges at the turn
         elif failure.check == "hull":
-            triangles = [(0, 1)]                  # the boundary edge the point is off
+            sides = [(0, 1)]                  # the boundary edge the point is off
         else:
-            triangles = []
-        role = pts[i][2].get("role", "")
-        note = f"{role} is {mp.nstr(gap, 3)} from the line through the other two " \
-               f"(orient2d sign {cert['sign']:+d})"
-    for tri in triangles:
-        closed = len(tri) == 3
-        for k in range(len(tri) if closed else len(tri) - 1):
-            segments.append((rel(coords[tri[k]]), rel(coords[tri[(k + 1) % len(tri)]]), "edge"))
+            sides = []
+        role = pts[fi][2].get("role", "")
+        note = (f"{role} is {mp.nstr(gap, 3)} from the line through the other two "
+                f"(orient2d sign {cert['sign']:+d})")
+    for chain in sides:
+        closed = len(chain) == 3
+        for k in range(len(chain) if closed else len(chain) - 1):
+            segments.append((rel[chain[k]], rel[chain[(k + 1) % len(chain)]], "edge"))
     labelled = False
     for p, q, kind in segments:
         piece = _clip(mp, p, q, w)
         if piece is None:
             continue
         (x0, y0), (x1, y1) = piece
+        xs, ys = [float(x0 / unit), float(x1 / unit)], [float(y0 / unit), float(y1 / unit)]
         if kind == "edge":
-            ax.plot([float(x0), float(x1)], [float(y0), float(y1)], color="0.3", linewidth=1.0,
+            ax.plot(xs, ys, color="0.3", linewidth=1.0,
                     label=None if labelled else "triangle or boundary edges", zorder=2)
             labelled = True
         else:
-            ax.plot([float(x0), float(x1)], [float(y0), float(y1)], color="tab:orange",
-                    linestyle="--", linewidth=1.2, label=kind, zorder=3)
-    for x, y, rec in pts:
-        ox, oy = rel((x, y))
+            ax.plot(xs, ys, color="tab:orange", linestyle="--", linewidth=1.2, label=kind, zorder=3)
+    for (ox, oy), (_, _, rec) in zip(rel, pts):
         if abs(ox) <= w and abs(oy) <= w:
-            ax.plot([float(ox)], [float(oy)], "o", color="red" if (x, y) == tuple(focus) else "black",
-                    markersize=6)
-            ax.annotate(f"{rec.get('role', '')} = {rec['index']}", (float(ox), float(oy)),
+            is_focus = rec is pts[fi][2]
+            ax.plot([float(ox / unit)], [float(oy / unit)], "o",
+                    color="red" if is_focus else "black", markersize=6, zorder=4)
+            ax.annotate(f"{rec.get('role', '')} = {rec['index']}",
+                        (float(ox / unit), float(oy / unit)),
                         textcoords="offset points", xytext=(6, 6), fontsize=8)
-    lim = float(w)
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
+    ax.set_xlim(-1, 1)
+    ax.set_ylim(-1, 1)
     ax.set_aspect("equal")
-    ax.ticklabel_format(style="sci", scilimits=(-3, 3))
-    ax.set_xlabel(f"x - ({focus[0]!r})", fontsize=8)
-    ax.set_ylabel(f"y - ({focus[1]!r})", fontsize=8)
-    ax.set_title(f"zoom: {note}", fontsize=9)
+    ax.set_xlabel(f"(x - ({focus[0]!r})) / 2^{w_exp}", fontsize=8)
+    ax.set_ylabel(f"(y - ({focus[1]!r})) / 2^{w_exp}", fontsize=8)
+    ax.set_title(f"zoom, 1 unit = 2^{w_exp} = {mp.nstr(w, 3)}\n{note}", fontsize=9)
     ax.legend(loc="lower left", fontsize=8)
