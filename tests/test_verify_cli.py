@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 import pytest
+from test_verify_helpers import grid, random_delaunay
 
 import circumspect_cli
 from predicates import pointio
-from test_verify_helpers import grid, random_delaunay
 
 
 def run(capsys, *argv):
@@ -137,9 +137,8 @@ def test_plot_writes_a_png(tmp_path, capsys):
 
 
 def test_plot_zooms_on_the_preferred_failure():
-    from verify.plot import pick_failure
-
     import verify
+    from verify.plot import pick_failure
 
     # a clockwise triangle (orientation) and nothing geometric elsewhere
     P = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
