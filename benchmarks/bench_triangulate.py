@@ -179,8 +179,8 @@ def format_table(rows, facts) -> tuple[str, bool]:
     by_name = {r["name"]: r for r in rows}
     base = by_name["dylaunator"]["seconds"] if "dylaunator" in by_name else float("nan")
     width = max(len(r["name"]) for r in rows) + 2
-    lines = [f"triangulate benchmark: {facts['points']} uniform random points in the unit square "
-             f"(seed {facts['seed']}); best of {facts['repeat']} interleaved runs",
+    lines = [(f"triangulate benchmark: {facts['points']} uniform random points in the unit square "
+              f"(seed {facts['seed']}); best of {facts['repeat']} interleaved runs"),
              f"{'':<{width}}{'seconds':>9}{'x dylaunator':>14}{'peak MB':>9}{'triangles':>11}  same as Triangle",
              "-" * (width + 61)]
     for r in rows:

@@ -188,7 +188,7 @@ def build(xs: list, ys: list, *, seed: int = 0):
         stack = []
         if found_edge < 0:
             a = vert[h]; b = vert[h + 1]; c = vert[h + 2]
-            o0 = twin[h]; o1 = twin[h + 1]; o2 = twin[h + 2]
+            o1 = twin[h + 1]; o2 = twin[h + 2]      # twin[h] stays with (a, b, p)
             t1 = len(vert)
             t2 = t1 + 3
             vert[h + 2] = p                            # (a, b, p) reuses t
