@@ -302,3 +302,24 @@ def test_hull_position_on_random_lattice_polygons(points, queries, keep_straight
             assert oracles.orient2d(*P[e_from[i]], *P[e_to[i]], *P[qi]) == -1
         if want == 1:
             assert (int(e_from[i]), int(e_to[i])) == edge
+
+
+def _mutants():
+    P, T = random_delaunay(40, seed=2)
+    rev = T.copy()
+    rev[3] = rev[3, ::-1]
+    G, GT = grid(4, 5)
+    return [(P, T), (P, rev), (P, np.vstack([T, T[:2]])), (P, T[1:]), (G, GT)]
+
+
+def test_the_unpacked_sort_path_agrees_with_the_packed_one(monkeypatch):
+    import verify.checker as checker
+
+    def summary(P, T):
+        r = verify.check(P, T, strict=True)
+        return r.failed_checks, [f.message for f in r.failures], dict(r.omitted), \
+            {k: v for k, v in r.stats.items() if k != "seconds"}
+
+    packed = [summary(P, T) for P, T in _mutants()]
+    monkeypatch.setattr(checker, "_PACKED_BITS", 0)    # as if 3 * bits(n) + 1 > 64 (n > 2**21)
+    assert [summary(P, T) for P, T in _mutants()] == packed

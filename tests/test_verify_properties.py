@@ -103,9 +103,11 @@ def oracle_valid(P, T) -> bool:
 
 # --------------------------------------------------------------------------- strategies
 
+# Dense floats in [-1, 1] but no tiny magnitudes: Triangle's predicates underflow there and
+# its output is then invalid (those cases are regression tests in test_verify_regressions.py).
 coordinate = st.one_of(st.integers(-3, 3).map(float),
                        st.integers(-12, 12).map(lambda k: k / 4),
-                       st.floats(-1, 1, allow_nan=False, width=64))
+                       st.integers(-2 ** 53, 2 ** 53).map(lambda k: k * 2.0 ** -53))
 point_sets = st.lists(st.tuples(coordinate, coordinate), min_size=0, max_size=8)
 
 

@@ -1,14 +1,20 @@
-"""Named regressions: scipy.spatial.Delaunay outputs found invalid on nearly degenerate inputs.
+"""Named regressions: third-party triangulations found invalid on inputs of our own making.
+
+scipy.spatial.Delaunay (Qhull) on nearly degenerate sets (points rounded onto
+circles, rotated grids, near-duplicates, a small cloud at offset 1e15,
+ulp-perturbed collinear hulls), and Triangle on points at tiny or huge scale
+(its predicates underflow or overflow there; one case was found by the
+Hypothesis property test of Triangle's outputs).
 
 Each case in tests/data/verify/ holds its points (float.hex, exact), the recipe
-that made them, scipy's output when the case was found (simplices and
-coplanar records) and the checks that output fails.  Two tests per case:
+that made them, the producer's output when the case was found and the checks
+that output fails.  Two tests per case:
 
 - the frozen output must fail exactly the stored checks, with the stored
   failure counts, and every certificate must hold under the Fraction oracle
-  (a regression test of the verifier, independent of the installed scipy);
-- scipy run now on the same points must still fail exactly the stored checks
-  (so that a scipy release that fixes it, or breaks it differently, is noticed).
+  (a regression test of the verifier, independent of the installed libraries);
+- the producer run now on the same points must still fail exactly the stored
+  checks (so that a release that fixes it, or breaks it differently, is noticed).
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ import pytest
 import verify
 
 DATA = pathlib.Path(__file__).resolve().parent / "data" / "verify"
-CASES = sorted(p.stem for p in DATA.glob("scipy_*.json"))
+CASES = sorted(p.stem for p in DATA.glob("*.json"))
 
 
 def load(name):
@@ -46,20 +52,21 @@ def confirm_certificate(points, triangles, failure):
         assert oracles.orient2d(*[v for c in _coords(cert)[:3] for v in c]) == 1
     elif cert.get("predicate") == "orient2d":
         assert oracles.orient2d(*[v for c in _coords(cert) for v in c]) == cert["sign"]
-    if failure.check == "coverage":
+    if failure.check == "coverage" and len(failure.indices["points"]) == 1:
         (i,) = failure.indices["points"]
         used = {tuple(points[v]) for v in np.unique(triangles)}
         assert i not in set(np.unique(triangles).tolist()) and tuple(points[i]) not in used
 
 
 def test_there_are_cases():
-    assert len(CASES) >= 8
+    assert sum(c.startswith("scipy_") for c in CASES) >= 8
+    assert sum(c.startswith("triangle_") for c in CASES) >= 3
 
 
 @pytest.mark.parametrize("name", CASES)
-def test_frozen_scipy_output_fails_exactly_the_stored_checks(name):
+def test_frozen_output_fails_exactly_the_stored_checks(name):
     data, points = load(name)
-    triangles = np.array(data["scipy_simplices"], dtype=np.int64)
+    triangles = np.array(data["triangles"], dtype=np.int64).reshape(-1, 3)
     report = verify.check(points, triangles)
     assert report.failed_checks == data["expected_failed_checks"]
     counts = {c: len(report.failures_of(c)) + report.omitted.get(c, 0) for c in report.failed_checks}
@@ -69,12 +76,18 @@ def test_frozen_scipy_output_fails_exactly_the_stored_checks(name):
 
 
 @pytest.mark.parametrize("name", CASES)
-def test_live_scipy_still_fails_the_same_checks(name):
-    from scipy.spatial import Delaunay
-
+def test_the_producer_still_fails_the_same_checks(name):
     data, points = load(name)
-    report = verify.check(Delaunay(points))
+    if data["producer"] == "scipy.spatial.Delaunay":
+        from scipy.spatial import Delaunay
+
+        report = verify.check(Delaunay(points))
+        if "coverage" in report.failed_checks:
+            # the points left out are the ones scipy itself calls coplanar
+            assert all("coplanar" in f.message for f in report.failures_of("coverage"))
+    else:
+        assert data["producer"] == "triangle.triangulate"
+        import triangle
+
+        report = verify.check(triangle.triangulate({"vertices": points}, ""))
     assert report.failed_checks == data["expected_failed_checks"], report.format_text()
-    if "coverage" in report.failed_checks:
-        # the points left out are the ones scipy itself calls coplanar
-        assert all("coplanar" in f.message for f in report.failures_of("coverage"))

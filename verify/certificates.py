@@ -12,7 +12,8 @@ from __future__ import annotations
 import predicates
 from predicates import exact as _exact
 
-__all__ = ["fraction_text", "incircle_certificate", "orient2d_certificate", "point_record"]
+__all__ = ["approximate", "fraction_text", "incircle_certificate", "orient2d_certificate",
+           "point_record"]
 
 _ORIENT_MEANING = {1: "a, b, c turn counterclockwise", -1: "a, b, c turn clockwise",
                    0: "a, b, c are collinear"}
@@ -36,6 +37,16 @@ def fraction_text(det_and_shift) -> str:
     return str(num) if den == 1 else f"{num}/{den}"
 
 
+def approximate(fraction_text: str) -> str:
+    """A 4-digit decimal approximation of ``"num/den"``, whatever its exponent (mpmath)."""
+    import mpmath
+
+    num, _, den = fraction_text.partition("/")
+    ctx = mpmath.MPContext()
+    ctx.dps = 20
+    return ctx.nstr(ctx.mpf(int(num)) / int(den or 1), 4)
+
+
 def _sign(d) -> int:
     return (d > 0) - (d < 0)
 
@@ -52,7 +63,8 @@ def orient2d_certificate(points, indices, roles=("a", "b", "c")) -> dict:
     sign = _sign(det[0])
     return {"predicate": "orient2d", "arguments": list(roles),
             "points": [point_record(i, p, r) for i, p, r in zip(indices, pts, roles)],
-            "sign": sign, "determinant": fraction_text(det), "meaning": _ORIENT_MEANING[sign]}
+            "sign": sign, "determinant": fraction_text(det), "meaning": _ORIENT_MEANING[sign],
+            "determinant_approx": approximate(fraction_text(det))}
 
 
 def incircle_certificate(points, indices, roles=("a", "b", "c", "d")) -> dict:
@@ -63,7 +75,8 @@ def incircle_certificate(points, indices, roles=("a", "b", "c", "d")) -> dict:
     sign = _sign(det[0])
     return {"predicate": "incircle", "arguments": list(roles),
             "points": [point_record(i, p, r) for i, p, r in zip(indices, pts, roles)],
-            "sign": sign, "determinant": fraction_text(det), "meaning": _INCIRCLE_MEANING[sign]}
+            "sign": sign, "determinant": fraction_text(det), "meaning": _INCIRCLE_MEANING[sign],
+            "determinant_approx": approximate(fraction_text(det))}
 
 
 def orient2d_sign(points, i, j, k) -> int:

@@ -44,6 +44,7 @@ from .report import CHECKS, Failure, Report
 __all__ = ["FAILURE_CAP", "PREREQUISITES", "assert_valid", "check"]
 
 FAILURE_CAP = 20
+_PACKED_BITS = 64   # side records are packed into one uint64 when they fit (tests lower it)
 
 PREREQUISITES = {
     "input": (),
@@ -386,7 +387,7 @@ class _SortedSides:
         vb = max(int(n - 1).bit_length(), 1)
         self.count = 3 * m
         cols = [np.ascontiguousarray(T[:, j]) for j in range(3)]
-        if 3 * vb + 1 <= 64:
+        if 3 * vb + 1 <= _PACKED_BITS:
             self.packed = True
             self.vb = vb
             rec = np.empty(3 * m, dtype=np.uint64)
@@ -426,18 +427,29 @@ class _SortedSides:
             self.new_edge[1:] = ((self.fields[0][1:] != self.fields[0][:-1])
                                  | (self.fields[1][1:] != self.fields[1][:-1]))
 
-    def get(self, at):
-        """Fields (lo, hi, dir, opp) of the records at sorted positions ``at`` (int64 arrays)."""
+    def get(self, at, fields=("lo", "hi", "dir", "opp")):
+        """The named fields of the records at sorted positions ``at``, as int64 arrays."""
         if not self.packed:
-            return tuple(f[at] for f in self.fields)
+            lo, hi, di, opp = self.fields
+            table = {"lo": lo, "hi": hi, "dir": di, "opp": opp}
+            return tuple(table[f][at] for f in fields)
         r = self.rec[at]
         vb = self.vb
         mask = np.uint64((1 << vb) - 1)
-        lo = (r >> np.uint64(2 * vb + 1)).astype(np.int64)
-        hi = ((r >> np.uint64(vb + 1)) & mask).astype(np.int64)
-        di = ((r >> np.uint64(vb)) & np.uint64(1)).astype(np.int64)
-        opp = (r & mask).astype(np.int64)
-        return lo, hi, di, opp
+        out = []
+        for f in fields:
+            if f == "lo":
+                v = r >> np.uint64(2 * vb + 1)
+            elif f == "hi":
+                v = r >> np.uint64(vb + 1)
+                v &= mask
+            elif f == "dir":
+                v = r >> np.uint64(vb)
+                v &= np.uint64(1)
+            else:
+                v = r & mask
+            out.append(v.view(np.int64))   # every field is < 2**63: a view, no copy
+        return tuple(out)
 
 
 def _check_edges(ctx, sink, stats):
@@ -448,11 +460,11 @@ def _check_edges(ctx, sink, stats):
     sizes = np.diff(np.append(starts, sides.count))
     pair_at = starts[sizes == 2]
     lo, hi, dir1, a = sides.get(pair_at)
-    _, _, dir2, b = sides.get(pair_at + 1)
+    dir2, b = sides.get(pair_at + 1, ("dir", "opp"))
     same_way = dir1 == dir2
-    b_lo, b_hi, b_dir, _ = sides.get(starts[sizes == 1])
+    b_lo, b_hi, b_dir = sides.get(starts[sizes == 1], ("lo", "hi", "dir"))
     crowded = starts[sizes > 2]
-    c_lo, c_hi, _, _ = sides.get(crowded)
+    c_lo, c_hi = sides.get(crowded, ("lo", "hi"))
     bad = np.flatnonzero(same_way)
     listed = [(int(c_lo[i]), int(c_hi[i])) for i in range(min(crowded.size, sink.cap))]
     listed += [(int(lo[i]), int(hi[i])) for i in bad[:sink.cap]]
@@ -881,7 +893,8 @@ def _check_delaunay(ctx, sink, stats):
     stats["delaunay_violations"] = int(violations.size)
 
     listed = violations[:sink.cap].tolist() + (ties[:sink.cap].tolist() if ctx.strict else [])
-    owners = _triangles_with_edges(ctx.T, ctx.n, [(int(u[i]), int(v[i])) for i in listed])
+    owners = (_triangles_with_edges(ctx.T, ctx.n, [(int(u[i]), int(v[i])) for i in listed])
+              if listed else {})
 
     def failure(i, tie):
         ui, vi, ai, bi = int(u[i]), int(v[i]), int(a[i]), int(b[i])

@@ -144,11 +144,19 @@ def _certificate_lines(cert: dict) -> list:
         out.append(f"{role}point {p['index']}: ({p['x']}, {p['y']})  hex ({p['x_hex']}, {p['y_hex']})")
     if "predicate" in cert:
         det = cert.get("determinant")
-        det_text = f", determinant exactly {det}" if det is not None else ""
+        approx = cert.get("determinant_approx")
+        if det is None:
+            det_text = ""
+        elif len(det) <= 120:
+            det_text = f", determinant exactly {det}" + (f" (~ {approx})" if "/" in det else "")
+        else:
+            det_text = (f", determinant ~ {approx} (exactly a fraction of {len(det)} characters, "
+                        f"in the JSON report)")
         out.append(f"{cert['predicate']}({', '.join(cert.get('arguments', ()))}) sign "
                    f"{cert['sign']:+d}{det_text}: {cert.get('meaning', '')}".rstrip(": "))
     for key, value in cert.items():
-        if key in ("points", "predicate", "arguments", "sign", "determinant", "meaning"):
+        if key in ("points", "predicate", "arguments", "sign", "determinant", "meaning",
+                   "determinant_approx"):
             continue
         out.append(f"{key}: {_short(value)}")
     return out
