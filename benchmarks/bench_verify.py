@@ -53,9 +53,11 @@ def measure(n_points: int, repeat: int, seed: int, with_scipy: bool = False):
     rng = np.random.default_rng(seed)
     points = rng.random((n_points, 2))
     best = {}
+    samples = {}
 
     def keep(name, seconds):
         best[name] = min(best.get(name, float("inf")), seconds)
+        samples.setdefault(name, []).append(seconds)
 
     report = None
     for _ in range(repeat):
@@ -83,7 +85,9 @@ def measure(n_points: int, repeat: int, seed: int, with_scipy: bool = False):
     facts = {"points": n_points, "triangles": len(triangles), "repeat": repeat,
              "peak_mb": peak / 2 ** 20,
              "maxrss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-             "interior_edges": report.stats["interior_edges"]}
+             "interior_edges": report.stats["interior_edges"],
+             "median": {k: float(np.median(v)) for k, v in samples.items()},
+             "load": os.getloadavg()}
     return best, facts
 
 
@@ -98,11 +102,13 @@ def format_table(best: dict, facts: dict) -> str:
     lines = [(f"verify benchmark: {facts['points']} uniform random points, {facts['triangles']} "
              f"triangles (Triangle), {facts['interior_edges']} interior edges; "
              f"best of {facts['repeat']} interleaved runs"),
-             f"{'':<{width}}{'seconds':>10}{'x Triangle':>12}",
-             "-" * (width + 22)]
+             f"{'':<{width}}{'best s':>10}{'x Triangle':>12}{'median s':>10}{'x Triangle':>12}",
+             "-" * (width + 44)]
+    med = facts["median"]
     for key in order:
-        lines.append(f"{key:<{width}}{best[key]:>10.3f}{best[key] / base:>12.2f}")
-    lines.append("-" * (width + 22))
+        lines.append(f"{key:<{width}}{best[key]:>10.3f}{best[key] / base:>12.2f}"
+                     f"{med[key]:>10.3f}{med[key] / med['Triangle build']:>12.2f}")
+    lines.append("-" * (width + 44))
     verdict = "meets" if best["verify.check total"] <= 1.5 * base else "MISSES"
     lines.append(f"target verify <= 1.5 x Triangle build: {verdict} "
                  f"({best['verify.check total'] / base:.2f}x)")
@@ -110,6 +116,8 @@ def format_table(best: dict, facts: dict) -> str:
                  f"{facts['peak_mb']:.0f} MB (goal < 1536 MB)")
     lines.append(f"process peak RSS (ru_maxrss, Triangle and inputs included): "
                  f"{facts['maxrss_mb']:.0f} MB")
+    lines.append("load average during the run (1, 5, 15 min): "
+                 + ", ".join(f"{x:.2f}" for x in facts["load"]) + f" on {os.cpu_count()} CPUs")
     return "\n".join(lines)
 
 

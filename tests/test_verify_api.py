@@ -313,7 +313,7 @@ def _mutants():
 
 
 def test_the_unpacked_sort_path_agrees_with_the_packed_one(monkeypatch):
-    import verify.checker as checker
+    from verify import checker
 
     def summary(P, T):
         r = verify.check(P, T, strict=True)

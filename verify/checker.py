@@ -865,7 +865,8 @@ def _check_euler(ctx, sink, stats):
     V = int(np.count_nonzero(used))
     E = int(half.n_edges)
     F = ctx.m
-    K = int(np.unique(half.b_from).size)
+    ends = np.sort(half.b_from)
+    K = int(ends.size and 1 + np.count_nonzero(ends[1:] != ends[:-1]))   # distinct boundary vertices
     chi = V - E + F
     stats["euler_characteristic"] = chi
     stats["boundary_vertices"] = K
