@@ -269,6 +269,17 @@ def test_bad_method():
         triangulate.delaunay([[0, 0], [1, 0], [0, 1]], method="vectorized")
 
 
+def test_input_array_is_not_modified_or_frozen():
+    pts = np.random.default_rng(4).random((50, 2))
+    before = pts.copy()
+    for method in METHODS:
+        tri = triangulate.delaunay(pts, method=method)
+        assert pts.flags.writeable and np.array_equal(pts, before)
+        assert not np.shares_memory(tri.points, pts)
+    triangulate.voronoi(pts)
+    assert pts.flags.writeable and np.array_equal(pts, before)
+
+
 def test_result_fields():
     pts = [[0, 0], [4, 0], [0, 3], [1, 1]]
     tri = triangulate.delaunay(pts)

@@ -49,6 +49,8 @@ def prepare(points, function: str) -> Prepared:
     if row is not None:
         raise ValueError(f"{function}(): argument points, row {row}: {arr[row].tolist()} is not finite "
                          f"(NaN or infinity); every coordinate must be a finite double")
+    # Own copy: the validator may hand back the caller's array, which must stay writable.
+    arr = arr.copy()
     arr.setflags(write=False)
     n = len(arr)
     if n == 0:
