@@ -127,6 +127,10 @@ def test_equal_to_triangle_package_in_general_position(seed, method):
     ("rounded-circle", rounded_circle(300)),
     ("pythagorean-circle", pythagorean_circle()),
     ("pythagorean-circle+center", np.vstack([pythagorean_circle(), [[0, 0]]])),
+    ("pythagorean-tiny", pythagorean_circle(2.0 ** -1070)),
+    ("pythagorean-huge", pythagorean_circle(2.0 ** 1000)),
+    ("pythagorean-times-0.1", pythagorean_circle(0.1)),            # rounded: nearly cocircular
+    ("concentric-pythagorean", np.vstack([pythagorean_circle(), pythagorean_circle(0.5)])),
     ("ulp-cluster", ulp_cluster(300)),
     ("ulp-cluster-grid", 1.0 + integer_grid(12) * 2.0 ** -52),
     ("hull-runs", hull_runs(40)),
@@ -162,12 +166,13 @@ def test_exact_power_of_two_scaling_keeps_the_triangulation(method):
         assert np.array_equal(tri.hull, ref.hull)
 
 
+@pytest.mark.parametrize("scale", [1.0, 2.0 ** -1070, 2.0 ** 1000])
 @pytest.mark.parametrize("method", METHODS)
-def test_cocircular_points_are_ear_clipped_by_decreasing_rank(method):
+def test_cocircular_points_are_ear_clipped_by_decreasing_rank(method, scale):
     # All points exactly cocircular: the lifted points are coplanar and the perturbation
     # raises the lexicographically largest most, so it sits in a single triangle (an
     # ear); removing it, the next largest is an ear of the rest, and so on.
-    pts = pythagorean_circle()
+    pts = pythagorean_circle(scale)
     tri = triangulate.delaunay(pts, method=method)
     assert len(tri.triangles) == len(pts) - 2
     remaining = [set(t) for t in tri.triangles.tolist()]
