@@ -10,10 +10,12 @@
   hull (convex, every boundary point included), coverage (areas sum exactly to
   the hull's) and Delaunay (no interior edge has its opposite vertex strictly
   inside, exact signs), for any size.
+* generators of the adversarial families (grids, circles, clusters, hull runs).
 """
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from fractions import Fraction
 from itertools import combinations
@@ -164,3 +166,54 @@ def check_triangulation(tri, *, exact_area: bool = True) -> None:
         r = np.asarray(rows)
         s = predicates.incircle_signs(pts[r[:, 0]], pts[r[:, 1]], pts[r[:, 2]], pts[r[:, 3]])
         assert (s <= 0).all(), "an edge is not locally Delaunay"
+
+
+# --------------------------------------------------------------------------- adversarial families
+
+def integer_grid(k, m=None):
+    m = k if m is None else m
+    return np.array([[i, j] for i in range(k) for j in range(m)], dtype=np.float64)
+
+
+def rotated_grid(k, angle):
+    g = integer_grid(k) - (k - 1) / 2
+    c, s = math.cos(angle), math.sin(angle)
+    return np.column_stack([c * g[:, 0] - s * g[:, 1], s * g[:, 0] + c * g[:, 1]])
+
+
+def rounded_circle(n, radius=1.0, seed=0):
+    theta = np.random.default_rng(seed).random(n) * 2 * math.pi
+    return np.column_stack([radius * np.cos(theta), radius * np.sin(theta)])
+
+
+def pythagorean_circle(scale=1.0):
+    """Points exactly on the circle of radius 5 * 13 * 17 = 1105 (many Pythagorean triples)."""
+    r = 1105
+    pts = set()
+    for x in range(r + 1):
+        y2 = r * r - x * x
+        y = math.isqrt(y2)
+        if y * y == y2:
+            for sx in (1, -1):
+                for sy in (1, -1):
+                    pts.add((sx * x, sy * y))
+                    pts.add((sy * y, sx * x))
+    return np.array(sorted(pts), dtype=np.float64) * scale
+
+
+def ulp_cluster(n, seed=0, base=(1.0, 1.0)):
+    """Points within 2**-50 of ``base``: a few ulps apart, so nearly everything is degenerate."""
+    rng = np.random.default_rng(seed)
+    k = rng.integers(-4, 5, size=(n, 2))
+    return np.asarray(base) + k * 2.0 ** -52
+
+
+def hull_runs(k, seed=0):
+    """Collinear runs on every side of a square, plus random interior points."""
+    side = np.arange(k, dtype=np.float64)
+    border = np.concatenate([np.column_stack([side, np.zeros(k)]),
+                             np.column_stack([np.full(k, k), side]),
+                             np.column_stack([side + 1, np.full(k, k)]),
+                             np.column_stack([np.zeros(k), side + 1])])
+    inner = 0.5 + np.random.default_rng(seed).random((k, 2)) * (k - 1)
+    return np.concatenate([border, inner])
