@@ -5,7 +5,8 @@ principles with Fractions, in O(M^2 + M N) per mesh: the triangles are
 counterclockwise, no two overlap (separating-axis test on every pair), their
 areas add up to the area of the convex hull (so together with no overlap they
 cover it exactly), no point lies inside a triangle side without being its
-endpoint (no T-junctions), every distinct point is a vertex, and no point lies
+endpoint (no T-junctions), every distinct point is a vertex and no two vertices
+share coordinates (duplicates stay out of the mesh), and no point lies
 strictly inside any triangle's circumcircle (the *global* empty-circle
 property, not the local one the verifier tests).
 """
@@ -85,9 +86,10 @@ def oracle_valid(P, T) -> bool:
                 return False
     if sum((_area2(*c) for c in coords), Fraction(0)) != _hull_area2(pts):
         return False
-    vertices = {pts[v] for t in tris for v in t}
-    if vertices != distinct:
-        return False
+    used = {v for t in tris for v in t}
+    vertices = {pts[v] for v in used}
+    if vertices != distinct or len(vertices) != len(used):
+        return False      # every distinct point is a vertex, and only one index per location
     for c in coords:
         for i in range(3):
             a, b = c[i], c[(i + 1) % 3]
