@@ -44,6 +44,7 @@ from .report import CHECKS, Failure, Report
 __all__ = ["FAILURE_CAP", "PREREQUISITES", "assert_valid", "check"]
 
 FAILURE_CAP = 20
+CHUNK = 1 << 16     # rows per gather-and-predicate pass: small buffers, reused
 _PACKED_BITS = 64   # side records are packed into one uint64 when they fit (tests lower it)
 
 PREREQUISITES = {
@@ -249,15 +250,10 @@ class _Context:
         self.strict = strict
         self.n = points.shape[0]
         self.m = triangles.shape[0]
-        self.corners = None            # (A, B, C) coordinates of each triangle's vertices
+        self.uppers = None             # (U(A,B), U(B,C), U(A,C)) per triangle, see _upper
         self.used = None               # bool (n,): vertex of some triangle
         self.missing = np.zeros(0, dtype=np.int64)   # unused points that duplicate no vertex
         self.half = None               # half-edge tables, set by the edges check
-
-    def corner_coords(self):
-        if self.corners is None:
-            self.corners = tuple(self.P.take(self.T[:, j], axis=0) for j in range(3))
-        return self.corners
 
     def used_mask(self):
         if self.used is None:
@@ -307,8 +303,18 @@ def _check_input(ctx, sink, stats):
 # --------------------------------------------------------------------------- orientation
 
 def _check_orientation(ctx, sink, stats):
-    A, B, C = ctx.corner_coords()
-    signs = predicates.orient2d_signs(A, B, C)
+    # In chunks of triangles, so that the gathered coordinates stay small and reused; the
+    # same pass records which corners see which in the upper half-plane (for vertices).
+    P, T, m = ctx.P, ctx.T, ctx.m
+    signs = np.empty(m, dtype=np.int8)
+    uAB, uBC, uAC = (np.empty(m, dtype=bool) for _ in range(3))
+    for start in range(0, m, CHUNK):
+        stop = min(start + CHUNK, m)
+        A, B, C = (P.take(T[start:stop, j], axis=0) for j in range(3))
+        signs[start:stop] = predicates.orient2d_signs(A, B, C)
+        uAB[start:stop] = _upper(A[:, 0], A[:, 1], B[:, 0], B[:, 1])
+        uBC[start:stop] = _upper(B[:, 0], B[:, 1], C[:, 0], C[:, 1])
+        uAC[start:stop] = _upper(A[:, 0], A[:, 1], C[:, 0], C[:, 1])
     pos = int(np.count_nonzero(signs > 0))
     neg = int(np.count_nonzero(signs < 0))
     zero = ctx.m - pos - neg
@@ -334,8 +340,10 @@ def _check_orientation(ctx, sink, stats):
     if expected < 0:
         # From here on every triangle is handled counterclockwise.
         ctx.T = np.ascontiguousarray(ctx.T[:, [0, 2, 1]])
-        ctx.corners = (A, C, B)
+        # For (A, C, B): U(A, C), U(C, B) = not U(B, C) (distinct points), U(A, B).
+        uAB, uBC, uAC = uAC, ~uBC, uAB
         ctx.used = None
+    ctx.uppers = (uAB, uBC, uAC)
 
 
 # --------------------------------------------------------------------------- edges
@@ -386,7 +394,7 @@ class _SortedSides:
         m = T.shape[0]
         vb = max(int(n - 1).bit_length(), 1)
         self.count = 3 * m
-        cols = [np.ascontiguousarray(T[:, j]) for j in range(3)]
+        cols = [T[:, j] for j in range(3)]   # strided views, no copies
         if 3 * vb + 1 <= _PACKED_BITS:
             self.packed = True
             self.vb = vb
@@ -410,10 +418,13 @@ class _SortedSides:
                 del tmp
             rec.sort()
             self.rec = rec
-            edge = rec >> np.uint64(vb + 1)
             self.new_edge = np.empty(3 * m, dtype=bool)
             self.new_edge[0] = True
-            np.not_equal(edge[1:], edge[:-1], out=self.new_edge[1:])
+            shift = np.uint64(vb + 1)
+            for start in range(0, 3 * m - 1, 8 * CHUNK):
+                stop = min(start + 8 * CHUNK, 3 * m - 1)
+                np.not_equal(rec[start + 1:stop + 1] >> shift, rec[start:stop] >> shift,
+                             out=self.new_edge[start + 1:stop + 1])
         else:
             self.packed = False
             o = np.concatenate(cols)
@@ -523,15 +534,11 @@ def _check_vertices(ctx, sink, stats):
     # wedge swept counterclockwise from a to b through less than pi.  The wedges that
     # cross the ray from v in direction +x are those turning from the lower half-plane
     # into the upper one: their number is how many times the fan winds around v.
-    A, B, C = ctx.corner_coords()
     T, P, n = ctx.T, ctx.P, ctx.n
-    uAB = _upper(A[:, 0], A[:, 1], B[:, 0], B[:, 1])
-    uBC = _upper(B[:, 0], B[:, 1], C[:, 0], C[:, 1])
-    uAC = _upper(A[:, 0], A[:, 1], C[:, 0], C[:, 1])
+    uAB, uBC, uAC = ctx.uppers
     wrap_a = ~uAB & uAC
     wrap_b = ~uBC & ~uAB
     wrap_c = uAC & ~uBC
-    del uAB, uBC, uAC
     wraps = (np.bincount(T[wrap_a, 0], minlength=n) + np.bincount(T[wrap_b, 1], minlength=n)
              + np.bincount(T[wrap_c, 2], minlength=n))
     b_from, b_to = ctx.half.b_from, ctx.half.b_to
@@ -886,8 +893,11 @@ def _check_delaunay(ctx, sink, stats):
     half, P = ctx.half, ctx.P
     u, v, a, b = half.lo, half.hi, half.a, half.b
     # (u, v, a) is a counterclockwise triangle; b is the apex across edge (u, v).
-    signs = predicates.incircle_signs(P.take(u, axis=0), P.take(v, axis=0), P.take(a, axis=0),
-                                      P.take(b, axis=0))
+    signs = np.empty(u.size, dtype=np.int8)
+    for start in range(0, u.size, CHUNK):
+        stop = min(start + CHUNK, u.size)
+        signs[start:stop] = predicates.incircle_signs(
+            *(P.take(x[start:stop], axis=0) for x in (u, v, a, b)))
     violations = np.flatnonzero(signs > 0)
     ties = np.flatnonzero(signs == 0)
     stats["cocircular_ties"] = int(ties.size)
