@@ -96,8 +96,9 @@ def format_table(best: dict, facts: dict) -> str:
     base = best["Triangle build"]
     order = [k for k in ("Triangle build", "scipy.spatial.Delaunay build", "verify.check total")
              if k in best]
+    steps = ["arguments", *verify.CHECKS]
     order += sorted((k for k in best if k.startswith("  verify:")),
-                    key=lambda k: list(verify.CHECKS).index(k.split(": ")[1]))
+                    key=lambda k: steps.index(k.split(": ")[1]))
     width = max(len(k) for k in order) + 2
     lines = [(f"verify benchmark: {facts['points']} uniform random points, {facts['triangles']} "
              f"triangles (Triangle), {facts['interior_edges']} interior edges; "

@@ -107,6 +107,7 @@ def check(points, triangles=None, *, orientation: str = "ccw", strict: bool = Fa
             or failure_cap < 1:
         raise ValueError(f"verify.check(): failure_cap must be a positive integer, "
                          f"got {failure_cap!r}")
+    total = time.perf_counter()
     source = resolve(points, triangles)
     pts = source.points
     if isinstance(pts, (list, tuple)) and len(pts) == 0:
@@ -118,11 +119,11 @@ def check(points, triangles=None, *, orientation: str = "ccw", strict: bool = Fa
     report = Report()
     report.stats.update(points=ctx.n, triangles=ctx.m, source=source.kind)
     seconds = report.stats.setdefault("seconds", {})
+    seconds["arguments"] = time.perf_counter() - total   # validation and conversion
     runners = {"input": _check_input, "orientation": _check_orientation, "edges": _check_edges,
                "vertices": _check_vertices, "coverage": _check_coverage, "hull": _check_hull,
                "euler": _check_euler, "delaunay": _check_delaunay}
     passed = set()
-    total = time.perf_counter()
     for name in CHECKS:
         not_passed = [p for p in PREREQUISITES[name] if p not in passed]
         if not_passed:
@@ -253,7 +254,7 @@ class _Context:
         self.uppers = None             # (U(A,B), U(B,C), U(A,C)) per triangle, see _upper
         self.used = None               # bool (n,): vertex of some triangle
         self.missing = np.zeros(0, dtype=np.int64)   # unused points that duplicate no vertex
-        self.half = None               # half-edge tables, set by the edges check
+        self.half = None               # _Edges: interior and boundary edges, set by edges
 
     def used_mask(self):
         if self.used is None:
@@ -719,8 +720,8 @@ def _check_hull(ctx, sink, stats):
     convex = right.size == 0 and not backwards.any()
     if convex and wraps == 1:
         # Each left-turning cycle winds at least once: one winding means one cycle.
-        cycle = _walk_cycle(b_from, b_to, n)
-        _check_points_against_hull(ctx, sink, cycle)
+        if ctx.missing.size:
+            _check_points_against_hull(ctx, sink, _walk_cycle(b_from, b_to, n))
         return
     local = np.full(n, -1, dtype=np.int64)
     local[b_from] = np.arange(k)
