@@ -37,7 +37,7 @@ from .bounds import (
 )
 from .expansion import expansion_sum, two_diff, two_product, two_two_diff
 
-__all__ = ["orient2d", "incircle", "orient3d", "insphere",
+__all__ = ["orient2d", "incircle", "orient3d", "insphere", "orient3d_terms", "insphere_terms",
            "orient2d_stage", "incircle_stage", "orient3d_stage", "insphere_stage",
            "stage_counts", "reset_stage_counts", "STAGES"]
 
@@ -312,48 +312,13 @@ def _incircle_slow(args):
 
 # --------------------------------------------------------------------------- orient3d
 
-def orient3d(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz=_MISSING,
-             cx=_MISSING, cy=_MISSING, cz=_MISSING, dx=_MISSING, dy=_MISSING, dz=_MISSING, *extra):
-    """Orientation of d against the plane through a, b, c: positive iff d lies
-    below it, a, b, c appearing counterclockwise seen from above; zero iff the
-    four points are coplanar.
+def orient3d_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
+    """Stage A of orient3d: ``(det, errbound)`` in float arithmetic.
 
-    Returns a float approximating six times the signed volume, with the exact
-    sign.  Raises ``ValueError`` on a wrong argument count, a non-numeric
-    value, NaN or infinity.
+    Works on floats and, elementwise, on numpy arrays.  The sign of ``det``
+    is proven exactly when ``abs(det) > errbound``; otherwise (and whenever
+    either is NaN) the filter cannot decide.
     """
-    try:
-        adx = ax - dx
-        bdx = bx - dx
-        cdx = cx - dx
-        ady = ay - dy
-        bdy = by - dy
-        cdy = cy - dy
-        adz = az - dz
-        bdz = bz - dz
-        cdz = cz - dz
-        bdxcdy = bdx * cdy
-        cdxbdy = cdx * bdy
-        cdxady = cdx * ady
-        adxcdy = adx * cdy
-        adxbdy = adx * bdy
-        bdxady = bdx * ady
-        det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady)
-        za, zb, zc = abs(adz), abs(bdz), abs(cdz)
-        errbound = (ORIENT3D_A * ((abs(bdxcdy) + abs(cdxbdy)) * za + (abs(cdxady) + abs(adxcdy)) * zb
-                                  + (abs(adxbdy) + abs(bdxady)) * zc)
-                    + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
-        if (det > errbound or -det > errbound) and not extra:
-            return det
-    except TypeError:
-        pass
-    return _orient3d_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra))[0]
-
-
-def orient3d_stage(*args):
-    """Like :func:`orient3d` but return ``(value, stage)``, the stage that decided."""
-    values = check_scalars("orient3d", args)
-    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz = values
     adx, bdx, cdx = ax - dx, bx - dx, cx - dx
     ady, bdy, cdy = ay - dy, by - dy, cy - dy
     adz, bdz, cdz = az - dz, bz - dz, cz - dz
@@ -365,6 +330,33 @@ def orient3d_stage(*args):
     errbound = (ORIENT3D_A * ((abs(bdxcdy) + abs(cdxbdy)) * za + (abs(cdxady) + abs(adxcdy)) * zb
                               + (abs(adxbdy) + abs(bdxady)) * zc)
                 + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
+    return det, errbound
+
+
+def orient3d(*args):
+    """Orientation of d against the plane through a, b, c: positive iff d lies
+    below it, a, b, c appearing counterclockwise seen from above; zero iff the
+    four points are coplanar.
+
+    Twelve coordinates (ax, ay, az, ..., dx, dy, dz).  Returns a float
+    approximating six times the signed volume, with the exact sign.  Raises
+    ``ValueError`` on a wrong argument count, a non-numeric value, NaN or
+    infinity.
+    """
+    if len(args) == 12:
+        try:
+            det, errbound = orient3d_terms(*args)
+            if det > errbound or -det > errbound:
+                return det
+        except TypeError:
+            pass
+    return _orient3d_slow(args)[0]
+
+
+def orient3d_stage(*args):
+    """Like :func:`orient3d` but return ``(value, stage)``, the stage that decided."""
+    values = check_scalars("orient3d", args)
+    det, errbound = orient3d_terms(*values)
     if det > errbound or -det > errbound:
         _COUNTS["orient3d"]["A"] += 1
         return det, "A"
@@ -380,8 +372,12 @@ def _orient3d_slow(args):
 _insphere_formula = _exact._insphere_d   # the determinant in the differences to e
 
 
-def _insphere_filter(values):
-    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez = values
+def insphere_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez):
+    """Stage A of insphere: ``(det, errbound, permanent)`` in float arithmetic.
+
+    Works on floats and, elementwise, on numpy arrays.  The sign of ``det``
+    is proven exactly when ``abs(det) > errbound``.
+    """
     aex, aey, aez = ax - ex, ay - ey, az - ez
     bex, bey, bez = bx - ex, by - ey, bz - ez
     cex, cey, cez = cx - ex, cy - ey, cz - ez
@@ -417,7 +413,11 @@ def _insphere_filter(values):
     # z-products by a lift, the lift products by a 3x3 minor, the last ones by 1.
     guard = UNDERFLOW_GUARD * ((za + zb + zc + zd) * lifts + lifts
                                + p_abc + p_bcd + p_cda + p_dab + 1.0)
-    errbound = INSPHERE_A * permanent + guard
+    return det, INSPHERE_A * permanent + guard, permanent
+
+
+def _insphere_filter(values):
+    det, errbound, permanent = insphere_terms(*values)
     if det > errbound or -det > errbound:
         return det, "A", permanent
     return det, None, permanent

@@ -27,9 +27,10 @@ from __future__ import annotations
 from ._validate import check_scalars
 from .adaptive import _COUNTS, _exact_stage, _in_range, _incircle_filter, _insphere_filter, _insphere_formula
 from .adaptive import orient2d_stage as orient2d
+from .adaptive import orient3d_terms
 from .bounds import (
     INCIRCLE_B, INCIRCLE_C, INCIRCLE_RANGE, INSPHERE_B, INSPHERE_RANGE,
-    ORIENT3D_A, ORIENT3D_B, ORIENT3D_C, ORIENT3D_RANGE, RESULT_ERRBOUND, UNDERFLOW_GUARD,
+    ORIENT3D_B, ORIENT3D_C, ORIENT3D_RANGE, RESULT_ERRBOUND,
 )
 from .expansion import Expansion, two_diff
 
@@ -109,18 +110,7 @@ def _incircle_stages(values):
 def orient3d(*args):
     """Staged orient3d: ``(value, stage)`` with stage in A, B, C, D, exact."""
     values = check_scalars("orient3d", args)
-    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz = values
-    adx, bdx, cdx = ax - dx, bx - dx, cx - dx
-    ady, bdy, cdy = ay - dy, by - dy, cy - dy
-    adz, bdz, cdz = az - dz, bz - dz, cz - dz
-    bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
-    cdxady, adxcdy = cdx * ady, adx * cdy
-    adxbdy, bdxady = adx * bdy, bdx * ady
-    det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady)
-    za, zb, zc = abs(adz), abs(bdz), abs(cdz)
-    errbound = (ORIENT3D_A * ((abs(bdxcdy) + abs(cdxbdy)) * za + (abs(cdxady) + abs(adxcdy)) * zb
-                              + (abs(adxbdy) + abs(bdxady)) * zc)
-                + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
+    det, errbound = orient3d_terms(*values)
     if det > errbound or -det > errbound:
         return det, "A"
     if not _in_range(values, ORIENT3D_RANGE):

@@ -29,11 +29,13 @@ import numpy as np
 
 from ._validate import as_coordinate_array, first_nonfinite_row
 from .bounds import (
-    INCIRCLE_A, INSPHERE_A, ORIENT2D_A, ORIENT2D_B, ORIENT3D_A, SPLITTER, UNDERFLOW_GUARD,
+    INCIRCLE_A, ORIENT2D_A, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
 from .limbs import Limbs
+from .adaptive import insphere_terms, orient3d_terms
+from .expansion import two_diff, two_product, two_sum
 
 __all__ = ["orient2d_signs", "incircle_signs", "orient3d_signs", "insphere_signs", "StageStats",
            "CHUNK_ROWS"]
@@ -167,34 +169,6 @@ def _orient2d_filter(a, b, c, out):
     return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
 
 
-def _two_product(a, b):
-    x = a * b
-    c = SPLITTER * a
-    ahi = c - (c - a)
-    alo = a - ahi
-    c = SPLITTER * b
-    bhi = c - (c - b)
-    blo = b - bhi
-    err = x - ahi * bhi
-    err -= alo * bhi
-    err -= ahi * blo
-    return x, alo * blo - err
-
-
-def _two_diff(a, b):
-    x = a - b
-    bv = a - x
-    av = x + bv
-    return x, (a - av) + (bv - b)
-
-
-def _two_sum(a, b):
-    x = a + b
-    bv = x - a
-    av = x - bv
-    return x, (a - av) + (b - bv)
-
-
 def _orient2d_stage_b(a, b, c):
     """Vectorized stage B on rows already known to be finite.
 
@@ -207,17 +181,17 @@ def _orient2d_stage_b(a, b, c):
     in_range = np.all((mags == 0) | ((mags >= 2.0 ** low) & (mags < 2.0 ** high)), axis=1)
     ax, ay, bx, by, cx, cy = (allc[:, j] for j in range(6))
     with np.errstate(all="ignore"):
-        acx, acxt = _two_diff(ax, cx)
-        bcx, bcxt = _two_diff(bx, cx)
-        acy, acyt = _two_diff(ay, cy)
-        bcy, bcyt = _two_diff(by, cy)
-        l1, l0 = _two_product(acx, bcy)
-        r1, r0 = _two_product(acy, bcx)
+        acx, acxt = two_diff(ax, cx)
+        bcx, bcxt = two_diff(bx, cx)
+        acy, acyt = two_diff(ay, cy)
+        bcy, bcyt = two_diff(by, cy)
+        l1, l0 = two_product(acx, bcy)
+        r1, r0 = two_product(acy, bcx)
         # (l1 + l0) - (r1 + r0) as four nonoverlapping components, smallest first
-        i, x0 = _two_diff(l0, r0)
-        j, mid = _two_sum(l1, i)
-        i, x1 = _two_diff(mid, r1)
-        x3, x2 = _two_sum(j, i)
+        i, x0 = two_diff(l0, r0)
+        j, mid = two_sum(l1, i)
+        i, x1 = two_diff(mid, r1)
+        x3, x2 = two_sum(j, i)
         det = x0 + x1 + x2 + x3
         errbound = ORIENT2D_B * (np.abs(l1) + np.abs(r1))
         confident = np.abs(det) >= errbound
@@ -343,29 +317,20 @@ def incircle_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
 
 # --------------------------------------------------------------------------- orient3d
 
-def _orient3d_filter(a, b, c, d, out):
-    n = a.shape[0]
+def _chunked_filter(terms, arrays, out):
+    """Run a generic stage-A ``terms`` function over row chunks of ``arrays``.
+
+    Writes the float signs to ``out`` and returns the indices of the rows the
+    filter could not decide (NaN and infinities included).
+    """
+    n = arrays[0].shape[0]
     undecided = []
     with np.errstate(all="ignore"):
         for start in range(0, n, CHUNK_ROWS):
             stop = min(start + CHUNK_ROWS, n)
-            dd = d[start:stop]
-            ad = a[start:stop] - dd
-            bd = b[start:stop] - dd
-            cd = c[start:stop] - dd
-            adx, ady, adz = ad[:, 0], ad[:, 1], ad[:, 2]
-            bdx, bdy, bdz = bd[:, 0], bd[:, 1], bd[:, 2]
-            cdx, cdy, cdz = cd[:, 0], cd[:, 1], cd[:, 2]
-            bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
-            cdxady, adxcdy = cdx * ady, adx * cdy
-            adxbdy, bdxady = adx * bdy, bdx * ady
-            det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady)
-            za, zb, zc = np.abs(adz), np.abs(bdz), np.abs(cdz)
-            errbound = (ORIENT3D_A * ((np.abs(bdxcdy) + np.abs(cdxbdy)) * za
-                                      + (np.abs(cdxady) + np.abs(adxcdy)) * zb
-                                      + (np.abs(adxbdy) + np.abs(bdxady)) * zc)
-                        + UNDERFLOW_GUARD * (za + zb + zc + 1.0))
-            out[start:stop] = np.sign(det)
+            columns = [arr[start:stop, j] for arr in arrays for j in range(arr.shape[1])]
+            det, errbound = terms(*columns)[:2]
+            out[start:stop] = np.sign(np.nan_to_num(det))
             mask = ~(np.abs(det) > errbound)
             if mask.any():
                 undecided.append(np.flatnonzero(mask) + start)
@@ -382,7 +347,7 @@ def orient3d_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
     names = ("a", "b", "c", "d")
     (a, b, c, d), n = _prepare("orient3d_signs", names, (a, b, c, d), 3)
     out = np.empty(n, dtype=np.int8)
-    rows = _orient3d_filter(a, b, c, d, out)
+    rows = _chunked_filter(orient3d_terms, (a, b, c, d), out)
     if stats is not None:
         stats.add("A", n - rows.size)
     if rows.size:
@@ -396,58 +361,6 @@ def orient3d_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
 
 # --------------------------------------------------------------------------- insphere
 
-def _insphere_filter(a, b, c, d, e, out):
-    n = a.shape[0]
-    undecided = []
-    with np.errstate(all="ignore"):
-        for start in range(0, n, CHUNK_ROWS):
-            stop = min(start + CHUNK_ROWS, n)
-            ee = e[start:stop]
-            ae, be, ce, de = (p[start:stop] - ee for p in (a, b, c, d))
-            aex, aey, aez = ae[:, 0], ae[:, 1], ae[:, 2]
-            bex, bey, bez = be[:, 0], be[:, 1], be[:, 2]
-            cex, cey, cez = ce[:, 0], ce[:, 1], ce[:, 2]
-            dex, dey, dez = de[:, 0], de[:, 1], de[:, 2]
-            aexbey, bexaey = aex * bey, bex * aey
-            bexcey, cexbey = bex * cey, cex * bey
-            cexdey, dexcey = cex * dey, dex * cey
-            dexaey, aexdey = dex * aey, aex * dey
-            aexcey, cexaey = aex * cey, cex * aey
-            bexdey, dexbey = bex * dey, dex * bey
-            ab, bc, cd = aexbey - bexaey, bexcey - cexbey, cexdey - dexcey
-            da, ac, bd = dexaey - aexdey, aexcey - cexaey, bexdey - dexbey
-            abc = aez * bc - bez * ac + cez * ab
-            bcd = bez * cd - cez * bd + dez * bc
-            cda = cez * da + dez * ac + aez * cd
-            dab = dez * ab + aez * bd + bez * da
-            alift = aex * aex + aey * aey + aez * aez
-            blift = bex * bex + bey * bey + bez * bez
-            clift = cex * cex + cey * cey + cez * cez
-            dlift = dex * dex + dey * dey + dez * dez
-            det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
-            za, zb, zc, zd = np.abs(aez), np.abs(bez), np.abs(cez), np.abs(dez)
-            p_ab = np.abs(aexbey) + np.abs(bexaey)
-            p_bc = np.abs(bexcey) + np.abs(cexbey)
-            p_cd = np.abs(cexdey) + np.abs(dexcey)
-            p_da = np.abs(dexaey) + np.abs(aexdey)
-            p_ac = np.abs(aexcey) + np.abs(cexaey)
-            p_bd = np.abs(bexdey) + np.abs(dexbey)
-            p_abc = za * p_bc + zb * p_ac + zc * p_ab
-            p_bcd = zb * p_cd + zc * p_bd + zd * p_bc
-            p_cda = zc * p_da + zd * p_ac + za * p_cd
-            p_dab = zd * p_ab + za * p_bd + zb * p_da
-            permanent = (dlift * p_abc + clift * p_dab) + (blift * p_cda + alift * p_bcd)
-            lifts = alift + blift + clift + dlift
-            guard = UNDERFLOW_GUARD * ((za + zb + zc + zd) * lifts + lifts
-                                       + p_abc + p_bcd + p_cda + p_dab + 1.0)
-            errbound = INSPHERE_A * permanent + guard
-            out[start:stop] = np.sign(det)
-            mask = ~(np.abs(det) > errbound)
-            if mask.any():
-                undecided.append(np.flatnonzero(mask) + start)
-    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
-
-
 def insphere_signs(a, b, c, d, e, *, stats: StageStats | None = None) -> np.ndarray:
     """Exact insphere signs for rows of ``a`` .. ``e`` (each (N, 3)).
 
@@ -458,7 +371,7 @@ def insphere_signs(a, b, c, d, e, *, stats: StageStats | None = None) -> np.ndar
     names = ("a", "b", "c", "d", "e")
     (a, b, c, d, e), n = _prepare("insphere_signs", names, (a, b, c, d, e), 3)
     out = np.empty(n, dtype=np.int8)
-    rows = _insphere_filter(a, b, c, d, e, out)
+    rows = _chunked_filter(insphere_terms, (a, b, c, d, e), out)
     if stats is not None:
         stats.add("A", n - rows.size)
     if rows.size:
