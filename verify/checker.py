@@ -467,15 +467,25 @@ class _SortedSides:
 def _check_edges(ctx, sink, stats):
     T, n = ctx.T, ctx.n
     sides = _SortedSides(T, n)
-    starts = np.flatnonzero(sides.new_edge)
+    # Groups of equal edges from the "new edge" flags alone (no index arrays of all groups):
+    # a group of one starts at i when i and i + 1 start groups, of two when i and i + 2 do
+    # but i + 1 does not, of three or more when neither i + 1 nor i + 2 does.
+    first = np.append(sides.new_edge, [True, True])
     sides.new_edge = None
-    sizes = np.diff(np.append(starts, sides.count))
-    pair_at = starts[sizes == 2]
+    n_edges = int(np.count_nonzero(first)) - 2
+    starts_here, next_starts, next2_starts = first[:-2], first[1:-1], first[2:]
+    pair_at = np.flatnonzero(starts_here & ~next_starts & next2_starts)
+    single_at = np.flatnonzero(starts_here & next_starts)
+    crowded = np.flatnonzero(starts_here & ~next_starts & ~next2_starts)
+    crowd_sizes = np.zeros(0, dtype=np.int64)
+    if crowded.size:
+        group_ends = np.flatnonzero(first[1:])        # last position of every group
+        crowd_sizes = group_ends[np.searchsorted(group_ends, crowded)] - crowded + 1
+    del first, starts_here, next_starts, next2_starts
     lo, hi, dir1, a = sides.get(pair_at)
     dir2, b = sides.get(pair_at + 1, ("dir", "opp"))
     same_way = dir1 == dir2
-    b_lo, b_hi, b_dir = sides.get(starts[sizes == 1], ("lo", "hi", "dir"))
-    crowded = starts[sizes > 2]
+    b_lo, b_hi, b_dir = sides.get(single_at, ("lo", "hi", "dir"))
     c_lo, c_hi = sides.get(crowded, ("lo", "hi"))
     bad = np.flatnonzero(same_way)
     listed = [(int(c_lo[i]), int(c_hi[i])) for i in range(min(crowded.size, sink.cap))]
@@ -485,7 +495,7 @@ def _check_edges(ctx, sink, stats):
     def over_used(i):
         u, v = int(c_lo[i]), int(c_hi[i])
         tris = owners[(u, v)]
-        return ((f"edge ({u}, {v}) is a side of {int(sizes[starts == crowded[i]][0])} triangles "
+        return ((f"edge ({u}, {v}) is a side of {int(crowd_sizes[i])} triangles "
                 f"({', '.join(map(str, tris))}); an edge belongs to one or two triangles"),
                 {"triangles": tris, "points": [u, v]},
                 {"edge": [u, v], "triangles": {t: ctx.tri(t) for t in tris}})
@@ -508,8 +518,8 @@ def _check_edges(ctx, sink, stats):
         lo, hi, a, b = lo[keep], hi[keep], a[keep], b[keep]
     b_from = np.where(b_dir == 0, b_lo, b_hi)
     b_to = np.where(b_dir == 0, b_hi, b_lo)
-    ctx.half = _Edges(lo, hi, a, b, b_from, b_to, int(starts.size))
-    stats["edges"] = int(starts.size)
+    ctx.half = _Edges(lo, hi, a, b, b_from, b_to, n_edges)
+    stats["edges"] = n_edges
     stats["interior_edges"] = int(lo.size)
     stats["boundary_edges"] = int(b_from.size)
 
