@@ -104,6 +104,17 @@ def incircle_sign(a: int, b: int, c: int, d: int, xs: list, ys: list) -> int:
         return 1
     if value < 0:
         return -1
+    return cocircular_sign(a, b, c, d, xs, ys)
+
+
+def cocircular_sign(a: int, b: int, c: int, d: int, xs: list, ys: list) -> int:
+    """The perturbed InCircle sign of :func:`incircle_sign` for ranks whose exact
+    InCircle is zero (the caller has already evaluated it with ``predicates.incircle``).
+
+    Same precondition and result as :func:`incircle_sign`: +1, -1, or 0 only when d
+    repeats a, b or c.  Raises ``RuntimeError`` if the deciding cofactor is zero,
+    which the precondition rules out.
+    """
     if d == a or d == b or d == c:
         return 0
     top = max(a, b, c, d)

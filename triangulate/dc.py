@@ -14,11 +14,10 @@ around it and ``oprev[h]`` the inverse, which also stores the dual rings (see
 that module), so ``lnext(h) = oprev[h ^ 1]`` and ``rprev(h) = onext[h ^ 1]``.
 The merge loop inlines ``Connect`` and ``DeleteEdge`` on these lists.
 
-Every geometric decision is the exact sign of orient2d or of the symbolically
-perturbed incircle (``_common.incircle_sign``).  The hot loops inline the float
-filter of ``predicates.orient2d`` / ``predicates.incircle`` (same formulas, same
-error bounds from ``predicates.bounds``) and call the full predicate whenever
-the filter cannot decide.
+Every geometric decision is the exact sign of ``predicates.orient2d`` or of the
+symbolically perturbed incircle: ``predicates.incircle``, and on an exact zero
+``_common.cocircular_sign``.  Numerical policy (float filters, error analysis) stays in
+``predicates``; the hot loops only call it.
 """
 
 from __future__ import annotations
@@ -26,9 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 import predicates
-from predicates.bounds import INCIRCLE_A, ORIENT2D_A, UNDERFLOW_GUARD
 
-from ._common import incircle_sign
+from ._common import cocircular_sign
 from .quadedge import QuadEdgeMesh
 
 __all__ = ["build"]
@@ -52,22 +50,7 @@ def build(xs: list, ys: list, frame_keys: list):
     onext = mesh.ring_next
     oprev = mesh.ring_prev
     orient = predicates.orient2d
-    oa = ORIENT2D_A
-    ia = INCIRCLE_A
-    guard = UNDERFLOW_GUARD
-
-    def ccw(p, q, r):
-        """orient2d(p, q, r) > 0, exactly; the filter is predicates.orient2d's."""
-        px = xs[p]; py = ys[p]; rx = xs[r]; ry = ys[r]
-        left = (px - rx) * (ys[q] - ry)
-        right = (py - ry) * (xs[q] - rx)
-        det = left - right
-        bound = oa * (abs(left) + abs(right)) + guard
-        if det > bound:
-            return True
-        if -det > bound:
-            return False
-        return orient(px, py, xs[q], ys[q], rx, ry) > 0
+    incircle = predicates.incircle
 
     def make_edge(a, b):
         e = len(org)
@@ -153,10 +136,11 @@ def build(xs: list, ys: list, frame_keys: list):
             # splice(sym a, b): b goes after a ^ 1 around q (both rings are singletons).
             s = a ^ 1
             onext[s] = b; onext[b] = s; oprev[s] = b; oprev[b] = s
-            if ccw(p, q, r):
+            turn = orient(xs[p], ys[p], xs[q], ys[q], xs[r], ys[r])
+            if turn > 0:
                 connect(b, a)
                 return a, b ^ 1
-            if ccw(p, r, q):
+            if turn < 0:                          # orient(p, r, q) > 0
                 c = connect(b, a)
                 return c ^ 1, c
             return a, b ^ 1
@@ -171,163 +155,85 @@ def build(xs: list, ys: list, frame_keys: list):
         rdi = lowest(r_lo, k)
         rdo = oprev[highest(onext[r_hi], k)]
 
+        # Hot-loop names as locals rather than closure cells.
+        o2 = orient; inc = incircle; X = xs; Y = ys; org_ = org; nx = onext; pv = oprev
+
         # Lower common tangent of the two hulls.
         while True:
-            if ccw(org[rdi], org[ldi], org[ldi ^ 1]):
-                ldi = oprev[ldi ^ 1]                  # lnext
-            elif ccw(org[ldi], org[rdi ^ 1], org[rdi]):
-                rdi = onext[rdi ^ 1]                  # rprev
-            else:
-                break
+            l0 = org_[ldi]; r0 = org_[rdi]
+            lx = X[l0]; ly = Y[l0]; rx = X[r0]; ry = Y[r0]
+            u = org_[ldi ^ 1]
+            if o2(rx, ry, lx, ly, X[u], Y[u]) > 0:
+                ldi = pv[ldi ^ 1]                     # lnext
+                continue
+            u = org_[rdi ^ 1]
+            if o2(lx, ly, X[u], Y[u], rx, ry) > 0:
+                rdi = nx[rdi ^ 1]                     # rprev
+                continue
+            break
         basel = connect(rdi ^ 1, ldi)
-        if org[ldi] == org[ldo]:
+        if org_[ldi] == org_[ldo]:
             ldo = basel ^ 1
-        if org[rdi] == org[rdo]:
+        if org_[rdi] == org_[rdo]:
             rdo = basel
 
-        # Zip upwards.  The filters of ccw() and of the incircle test are inlined
-        # here (the hot loop): the formulas and bounds of predicates.orient2d and
-        # predicates.incircle, the full predicate (perturbed, for incircle) on doubt.
+        # Zip upwards (the hot loop: coordinates are fetched once per vertex).
         while True:
-            bo = org[basel]
-            bd = org[basel ^ 1]
-            box = xs[bo]; boy = ys[bo]; bdx_ = xs[bd]; bdy_ = ys[bd]
-            ex = bdx_ - box; ey = bdy_ - boy
+            bo = org_[basel]
+            bd = org_[basel ^ 1]
+            box = X[bo]; boy = Y[bo]; bdx_ = X[bd]; bdy_ = Y[bd]
             # lvalid = ccw(dest(lcand), bd, bo)
-            lcand = onext[basel ^ 1]
-            c = org[lcand ^ 1]
-            cx = xs[c]; cy = ys[c]
-            left = (cx - box) * ey
-            right = (cy - boy) * ex
-            det = left - right
-            bound = oa * (abs(left) + abs(right)) + guard
-            if det > bound:
-                lvalid = True
-            elif -det > bound:
-                lvalid = False
-            else:
-                lvalid = orient(cx, cy, bdx_, bdy_, box, boy) > 0
+            lcand = nx[basel ^ 1]
+            c = org_[lcand ^ 1]
+            cx = X[c]; cy = Y[c]
+            lvalid = o2(cx, cy, bdx_, bdy_, box, boy) > 0
             if lvalid:
-                nxt = onext[lcand]
+                nxt = nx[lcand]
                 while True:
-                    d = org[nxt ^ 1]
+                    d = org_[nxt ^ 1]
                     if d == bo:
                         break
                     # d strictly inside circle(bd, bo, c)?
-                    dx = xs[d]; dy = ys[d]
-                    adx = bdx_ - dx; ady = bdy_ - dy
-                    bdx = box - dx; bdy = boy - dy
-                    cdx = cx - dx; cdy = cy - dy
-                    bc1 = bdx * cdy; bc2 = cdx * bdy
-                    ca1 = cdx * ady; ca2 = adx * cdy
-                    ab1 = adx * bdy; ab2 = bdx * ady
-                    alift = adx * adx + ady * ady
-                    blift = bdx * bdx + bdy * bdy
-                    clift = cdx * cdx + cdy * cdy
-                    det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
-                    p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
-                    bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
-                             + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
-                    if det > bound:
-                        pass
-                    elif -det > bound or incircle_sign(bd, bo, c, d, xs, ys) <= 0:
+                    dx = X[d]; dy = Y[d]
+                    v = inc(bdx_, bdy_, box, boy, cx, cy, dx, dy)
+                    if v < 0 or (v == 0 and cocircular_sign(bd, bo, c, d, X, Y) <= 0):
                         break
                     delete(lcand)
                     lcand = nxt
                     c = d; cx = dx; cy = dy
-                    nxt = onext[lcand]
+                    nxt = nx[lcand]
                     # The next candidate must itself lie above basel to stay valid.
-                    left = (cx - box) * ey
-                    right = (cy - boy) * ex
-                    det = left - right
-                    bound = oa * (abs(left) + abs(right)) + guard
-                    if det > bound:
-                        still = True
-                    elif -det > bound:
-                        still = False
-                    else:                           # also NaN or inf (overflow): decide exactly
-                        still = orient(cx, cy, bdx_, bdy_, box, boy) > 0
-                    if not still:
+                    if not o2(cx, cy, bdx_, bdy_, box, boy) > 0:
                         lvalid = False
                         break
             # rvalid = ccw(dest(rcand), bd, bo)
-            rcand = oprev[basel]
-            c2 = org[rcand ^ 1]
-            c2x = xs[c2]; c2y = ys[c2]
-            left = (c2x - box) * ey
-            right = (c2y - boy) * ex
-            det = left - right
-            bound = oa * (abs(left) + abs(right)) + guard
-            if det > bound:
-                rvalid = True
-            elif -det > bound:
-                rvalid = False
-            else:
-                rvalid = orient(c2x, c2y, bdx_, bdy_, box, boy) > 0
+            rcand = pv[basel]
+            c2 = org_[rcand ^ 1]
+            c2x = X[c2]; c2y = Y[c2]
+            rvalid = o2(c2x, c2y, bdx_, bdy_, box, boy) > 0
             if rvalid:
-                nxt = oprev[rcand]
+                nxt = pv[rcand]
                 while True:
-                    d = org[nxt ^ 1]
+                    d = org_[nxt ^ 1]
                     if d == bd:
                         break
                     # d strictly inside circle(bd, bo, c2)?
-                    dx = xs[d]; dy = ys[d]
-                    adx = bdx_ - dx; ady = bdy_ - dy
-                    bdx = box - dx; bdy = boy - dy
-                    cdx = c2x - dx; cdy = c2y - dy
-                    bc1 = bdx * cdy; bc2 = cdx * bdy
-                    ca1 = cdx * ady; ca2 = adx * cdy
-                    ab1 = adx * bdy; ab2 = bdx * ady
-                    alift = adx * adx + ady * ady
-                    blift = bdx * bdx + bdy * bdy
-                    clift = cdx * cdx + cdy * cdy
-                    det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
-                    p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
-                    bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
-                             + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
-                    if det > bound:
-                        pass
-                    elif -det > bound or incircle_sign(bd, bo, c2, d, xs, ys) <= 0:
+                    dx = X[d]; dy = Y[d]
+                    v = inc(bdx_, bdy_, box, boy, c2x, c2y, dx, dy)
+                    if v < 0 or (v == 0 and cocircular_sign(bd, bo, c2, d, X, Y) <= 0):
                         break
                     delete(rcand)
                     rcand = nxt
                     c2 = d; c2x = dx; c2y = dy
-                    nxt = oprev[rcand]
-                    left = (c2x - box) * ey
-                    right = (c2y - boy) * ex
-                    det = left - right
-                    bound = oa * (abs(left) + abs(right)) + guard
-                    if det > bound:
-                        still = True
-                    elif -det > bound:
-                        still = False
-                    else:                           # also NaN or inf (overflow): decide exactly
-                        still = orient(c2x, c2y, bdx_, bdy_, box, boy) > 0
-                    if not still:
+                    nxt = pv[rcand]
+                    if not o2(c2x, c2y, bdx_, bdy_, box, boy) > 0:
                         rvalid = False
                         break
             if lvalid:
                 if rvalid:
                     # Both valid: rcand wins iff its far end c2 is inside circle(c, bd, bo).
-                    adx = cx - c2x; ady = cy - c2y
-                    bdx = bdx_ - c2x; bdy = bdy_ - c2y
-                    cdx = box - c2x; cdy = boy - c2y
-                    bc1 = bdx * cdy; bc2 = cdx * bdy
-                    ca1 = cdx * ady; ca2 = adx * cdy
-                    ab1 = adx * bdy; ab2 = bdx * ady
-                    alift = adx * adx + ady * ady
-                    blift = bdx * bdx + bdy * bdy
-                    clift = cdx * cdx + cdy * cdy
-                    det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
-                    p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
-                    bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
-                             + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
-                    if det > bound:
-                        take_right = True
-                    elif -det > bound:
-                        take_right = False
-                    else:
-                        take_right = incircle_sign(c, bd, bo, c2, xs, ys) > 0
+                    v = inc(cx, cy, bdx_, bdy_, box, boy, c2x, c2y)
+                    take_right = v > 0 or (v == 0 and cocircular_sign(c, bd, bo, c2, X, Y) > 0)
                 else:
                     take_right = False
             elif rvalid:
@@ -339,15 +245,15 @@ def build(xs: list, ys: list, frame_keys: list):
                 a = rcand; b = basel ^ 1
             else:
                 a = basel ^ 1; b = lcand ^ 1
-            e = len(org)
-            x = oprev[a ^ 1]
-            xn = onext[x]
-            bn = onext[b]
-            org.append(org[a ^ 1]); org.append(org[b])
-            onext.append(xn); onext.append(bn)
-            oprev.append(x); oprev.append(b)
-            onext[x] = e; oprev[xn] = e
-            onext[b] = e + 1; oprev[bn] = e + 1
+            e = len(org_)
+            x = pv[a ^ 1]
+            xn = nx[x]
+            bn = nx[b]
+            org_.append(org_[a ^ 1]); org_.append(org_[b])
+            nx.append(xn); nx.append(bn)
+            pv.append(x); pv.append(b)
+            nx[x] = e; pv[xn] = e
+            nx[b] = e + 1; pv[bn] = e + 1
             basel = e
         return ldo, rdo
 

@@ -19,7 +19,8 @@ sharing it in four, a point outside the hull lands in an infinite triangle.
 The edges opposite the new point are then flipped while illegal:
 
 * finite triangle (a, b, p), opposite vertex q finite: flip iff the perturbed
-  incircle(a, b, p, q) > 0 (``_common.incircle_sign``);
+  incircle(a, b, p, q) > 0 (``predicates.incircle``, on an exact zero
+  ``_common.cocircular_sign``);
 * finite triangle, q = INF: never (the edge is a hull edge);
 * infinite triangle (p, x, INF) (or a rotation): flip iff the neighbour's apex
   q lies strictly left of p -> x, exactly (x then stops being a hull vertex; a
@@ -31,9 +32,8 @@ from __future__ import annotations
 import numpy as np
 
 import predicates
-from predicates.bounds import INCIRCLE_A, ORIENT2D_A, UNDERFLOW_GUARD
 
-from ._common import incircle_sign
+from ._common import cocircular_sign
 
 __all__ = ["build", "insertion_order"]
 
@@ -95,21 +95,11 @@ def build(xs: list, ys: list, *, seed: int = 0):
     Y = list(ys) + [float("nan")]
     INF = n
     orient = predicates.orient2d
-    oa = ORIENT2D_A
-    ia = INCIRCLE_A
-    guard = UNDERFLOW_GUARD
+    incircle = predicates.incircle
 
     def orient_sign(p, q, r):
-        px = X[p]; py = Y[p]; rx = X[r]; ry = Y[r]
-        left = (px - rx) * (Y[q] - ry)
-        right = (py - ry) * (X[q] - rx)
-        det = left - right
-        bound = oa * (abs(left) + abs(right)) + guard
-        if det > bound:
-            return 1
-        if -det > bound:
-            return -1
-        v = orient(px, py, X[q], Y[q], rx, ry)
+        """Exact sign of orient2d(p, q, r): -1, 0 or 1."""
+        v = orient(X[p], Y[p], X[q], Y[q], X[r], Y[r])
         return (v > 0) - (v < 0)
 
     # Start from the first two points of the order and the first point off their line.
@@ -138,51 +128,49 @@ def build(xs: list, ys: list, *, seed: int = 0):
 
     for p in rest:
         px = X[p]; py = Y[p]
-        # ---- locate: visibility walk from triangle `start` (finite).
-        t = start
-        h = 3 * t
+        # ---- locate: visibility walk from triangle `start` (finite).  Test the
+        # edges a -> b, b -> c, c -> a in that order, skipping the one we came
+        # through, and cross the first with p strictly to its right; stop when
+        # there is none (p inside, or on edge `on_edge`) or at an infinite triangle.
+        h = 3 * start
         came = -1
         steps = 0
+        limit = len(vert)
         found_edge = -1
         while True:
             a = vert[h]; b = vert[h + 1]; c = vert[h + 2]
             if c == INF or a == INF or b == INF:
-                break                                  # outside the hull: infinite triangle t
-            moved = False
+                break                                  # outside the hull: infinite triangle
+            ax = X[a]; ay = Y[a]; bx = X[b]; by = Y[b]; cx = X[c]; cy = Y[c]
             on_edge = -1
-            for k in (0, 1, 2):
-                e = h + k
-                if e == came:
-                    continue
-                u = vert[e]
-                v = vert[h + (k + 1) % 3]
-                ux = X[u]; uy = Y[u]
-                left = (ux - px) * (Y[v] - py)
-                right = (uy - py) * (X[v] - px)
-                det = left - right
-                bound = oa * (abs(left) + abs(right)) + guard
-                if det > bound:
-                    continue
-                if -det > bound:
-                    s = -1
-                else:
-                    s = orient(ux, uy, X[v], Y[v], px, py)
+            e = -1
+            if came != h:
+                s = orient(ax, ay, bx, by, px, py)
                 if s < 0:
-                    g = twin[e]
-                    came = g
-                    h = g - g % 3
-                    t = h // 3
-                    moved = True
-                    break
-                if s == 0:
-                    on_edge = e
-            if not moved:
+                    e = h
+                elif s == 0:
+                    on_edge = h
+            if e < 0 and came != h + 1:
+                s = orient(bx, by, cx, cy, px, py)
+                if s < 0:
+                    e = h + 1
+                elif s == 0:
+                    on_edge = h + 1
+            if e < 0 and came != h + 2:
+                s = orient(cx, cy, ax, ay, px, py)
+                if s < 0:
+                    e = h + 2
+                elif s == 0:
+                    on_edge = h + 2
+            if e < 0:
                 found_edge = on_edge
                 break
+            came = twin[e]
+            h = came - came % 3
             steps += 1
-            if steps > len(vert):
+            if steps > limit:
                 raise RuntimeError("triangulate: point location did not terminate; "
-                                       "this is a bug, please report it with the input")
+                                   "this is a bug, please report it with the input")
 
         # ---- insert: split into three (interior or infinite) or four (on an edge).
         stack = []
@@ -225,8 +213,9 @@ def build(xs: list, ys: list, *, seed: int = 0):
         while stack:
             h = stack.pop()
             g = twin[h]
-            gu = g - g % 3
-            gp = gu + (g - gu + 2) % 3
+            r = g % 3
+            gu = g - r
+            gp = gu + (r + 2) % 3
             q = vert[gp]
             a = vert[h]; b = vert[h + 1]
             if a == INF:
@@ -240,27 +229,12 @@ def build(xs: list, ys: list, *, seed: int = 0):
             elif q == INF:
                 continue
             else:
-                # incircle(a, b, p, q) > 0, filter inlined.
-                qx = X[q]; qy = Y[q]
-                adx = X[a] - qx; ady = Y[a] - qy
-                bdx = X[b] - qx; bdy = Y[b] - qy
-                cdx = px - qx; cdy = py - qy
-                bc1 = bdx * cdy; bc2 = cdx * bdy
-                ca1 = cdx * ady; ca2 = adx * cdy
-                ab1 = adx * bdy; ab2 = bdx * ady
-                alift = adx * adx + ady * ady
-                blift = bdx * bdx + bdy * bdy
-                clift = cdx * cdx + cdy * cdy
-                det = alift * (bc1 - bc2) + blift * (ca1 - ca2) + clift * (ab1 - ab2)
-                p_bc = abs(bc1) + abs(bc2); p_ca = abs(ca1) + abs(ca2); p_ab = abs(ab1) + abs(ab2)
-                bound = (ia * (p_bc * alift + p_ca * blift + p_ab * clift)
-                         + guard * (p_bc + p_ca + p_ab + alift + blift + clift + 1.0))
-                if det > bound:
-                    pass
-                elif -det > bound or incircle_sign(a, b, p, q, X, Y) <= 0:
+                # Flip iff the perturbed incircle(a, b, p, q) > 0.
+                v = incircle(X[a], Y[a], X[b], Y[b], px, py, X[q], Y[q])
+                if v < 0 or (v == 0 and cocircular_sign(a, b, p, q, X, Y) <= 0):
                     continue
             # Flip a -> b: (a, b, p) + (b, a, q) become (a, q, p) in t and (q, b, p) in u.
-            gn = gu + (g - gu + 1) % 3
+            gn = gu + (r + 1) % 3
             x1 = twin[h + 1]            # b -> p
             y1 = twin[gn]               # a -> q
             y2 = twin[gp]               # q -> b
