@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import collections
 import functools
+import tracemalloc
 import itertools
 import os
 import platform
@@ -215,19 +216,25 @@ def bench_vector_uniform(args, rng, failures, scalar_inputs):
                                               "plain": functools.partial(plain_fn, *pts)})
         t_ours, t_plain = times["ours"], times["plain"]
         stats = predicates.StageStats()
+        # peak memory the call allocates beyond its inputs (tracemalloc sees numpy buffers)
+        tracemalloc.start()
         our_signs = ours_fn(*pts, stats=stats)
+        extra_peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
+        tracemalloc.stop()
+        inputs_mb = sum(p.nbytes for p in pts) / 2 ** 20
         ratio = t_ours / t_plain
         ok = ratio <= 2.0
         if not ok:
             failures.append(f"[1] vectorized {predicate} uniform: {ratio:.2f}x > 2x")
         rows.append([predicate, f"{args.n_vector:,}", f"{t_ours:.3f}", f"{t_plain:.3f}", f"{ratio:.2f}x",
                      "<= 2x", verdict(ok), stage_text(stats.counts, ("A", "B", "exact")),
-                     int(np.count_nonzero(our_signs != plain_signs))])
+                     int(np.count_nonzero(our_signs != plain_signs)),
+                     f"{inputs_mb:.0f}", f"{extra_peak:.1f}"])
         del pts, plain_signs, our_signs
     print_table("[1] vectorized signs, uniform random input in [0, 1)^2: exact signs vs plain chunked "
                 f"numpy float determinant ({CHUNK_ROWS} rows per chunk)",
                 ["predicate", "rows", "ours s", "plain s", "ratio", "target", "result",
-                 "stages A/B/exact", "float signs differing"], rows)
+                 "stages A/B/exact", "float signs differing", "inputs MB", "extra peak MB"], rows)
 
 
 def bench_hard(args, rng, failures, hard_inputs):

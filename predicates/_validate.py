@@ -59,8 +59,10 @@ def _as_double(name: str, arg_name: str, value) -> float:
     return x
 
 
-def as_coordinate_array(name: str, value, dim: int, *, function: str = ""):
-    """Return ``value`` as a C-contiguous float64 array of shape (N, dim).
+def as_coordinate_array(name: str, value, dim: int, *, function: str = "", contiguous: bool = True):
+    """Return ``value`` as a float64 array of shape (N, dim), C-contiguous unless
+    ``contiguous=False`` (then a float64 view such as a column slice is returned
+    without a copy).
 
     Raises ``ValueError`` naming the argument when the data are not numeric
     (strings, booleans, complex, objects that are not reals), when the shape is
@@ -81,7 +83,7 @@ def as_coordinate_array(name: str, value, dim: int, *, function: str = ""):
     if raw.ndim != 2 or raw.shape[1] != dim:
         raise ValueError(f"{where}argument {name} must have shape (N, {dim}), got {raw.shape}")
     try:
-        arr = np.ascontiguousarray(raw, dtype=np.float64)
+        arr = np.ascontiguousarray(raw, dtype=np.float64) if contiguous else np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as exc:
         raise ValueError(f"{where}argument {name} must hold real numbers: {exc}") from exc
     if kind in "iuO":

@@ -66,7 +66,9 @@ class StageStats:
 
 
 def _prepare(function, names, arrays, dim):
-    coords = [as_coordinate_array(n, x, dim, function=function) for n, x in zip(names, arrays)]
+    # no copy of the caller's arrays: the filter reads strided columns directly
+    coords = [as_coordinate_array(n, x, dim, function=function, contiguous=False)
+              for n, x in zip(names, arrays)]
     n = coords[0].shape[0]
     for name, arr in zip(names[1:], coords[1:]):
         if arr.shape[0] != n:

@@ -132,3 +132,15 @@ def test_limb_arithmetic_matches_python_integers(bits, seed, name):
     want = [(v > 0) - (v < 0) for v in
             (form(*[int(c[i]) for c in cols]) for i in range(64))]
     assert got.tolist() == want
+
+
+def test_strided_views_are_read_in_place():
+    rng = np.random.default_rng(9)
+    table = rng.random((3000, 8))
+    views = [table[:, i:i + 2] for i in range(0, 8, 2)]        # non-contiguous column slices
+    assert not views[1].flags.c_contiguous
+    got = P.incircle_signs(*views)
+    rows = table[:300].tolist()
+    assert got[:300].tolist() == [E.incircle(*r) for r in rows]
+    got = P.orient2d_signs(*views[:3])
+    assert got[:300].tolist() == [E.orient2d(*r[:6]) for r in rows]
