@@ -32,7 +32,7 @@ import sys
 from . import exact as _exact
 from ._validate import check_scalars
 from .bounds import (
-    INCIRCLE_A, INSPHERE_A, ORIENT2D_A, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
+    INCIRCLE_A, INSPHERE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
     ORIENT3D_A, RESULT_ERRBOUND, UNDERFLOW_GUARD,
 )
 from .expansion import expansion_sum, two_diff, two_product, two_two_diff
@@ -161,8 +161,8 @@ def orient2d(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
         detleft = (ax - cx) * (by - cy)
         detright = (ay - cy) * (bx - cx)
         det = detleft - detright
-        errbound = ORIENT2D_A * (abs(detleft) + abs(detright)) + UNDERFLOW_GUARD
-        if (det > errbound or -det > errbound) and not extra:
+        # stage A on squares (see bounds.ORIENT2D_A_SQUARED_4): NaN and inf fail it
+        if det * det > ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright) and not extra:
             return det
     except TypeError:
         pass
@@ -176,8 +176,7 @@ def orient2d_stage(*args):
     detleft = (ax - cx) * (by - cy)
     detright = (ay - cy) * (bx - cx)
     det = detleft - detright
-    errbound = ORIENT2D_A * (abs(detleft) + abs(detright)) + UNDERFLOW_GUARD
-    if det > errbound or -det > errbound:
+    if det * det > ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright):
         _COUNTS["orient2d"]["A"] += 1
         return det, "A"
     return _orient2d_slow(values)

@@ -49,6 +49,14 @@ ORIENT2D_A = (3.0 + 16.0 * _E) * _E
 ORIENT2D_B = (2.0 + 12.0 * _E) * _E
 ORIENT2D_C = (9.0 + 64.0 * _E) * _E * _E
 
+# The scalar orient2d filter compares squares instead of absolute values (no
+# abs() calls on the hottest path): det**2 > ORIENT2D_A_SQUARED_4 * (l**2 + r**2)
+# implies |det| > sqrt(2) * ORIENT2D_A * (|l| + |r|), since (|l| + |r|)**2 <=
+# 2 * (l**2 + r**2); the (1 + 8 eps) factor absorbs the four roundings of the
+# test itself.  Accepting needs fl(det**2) > 0, i.e. |det| >= 2**-538, where the
+# sqrt(2) - 1 slack exceeds any underflow error, so no separate guard is needed.
+ORIENT2D_A_SQUARED_4 = 4.0 * ORIENT2D_A * ORIENT2D_A * (1.0 + 8.0 * _E)
+
 ORIENT3D_A = (7.0 + 56.0 * _E) * _E
 ORIENT3D_B = (3.0 + 28.0 * _E) * _E
 ORIENT3D_C = (26.0 + 288.0 * _E) * _E * _E

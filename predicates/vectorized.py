@@ -29,7 +29,7 @@ import numpy as np
 
 from ._validate import as_coordinate_array, first_nonfinite_row
 from .bounds import (
-    INCIRCLE_A, ORIENT2D_A, ORIENT2D_B, UNDERFLOW_GUARD,
+    INCIRCLE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
@@ -155,17 +155,16 @@ def _orient2d_filter(a, b, c, out):
             np.multiply(x1, y2, out=x1)                    # detleft
             np.multiply(x2, y1, out=x2)                    # detright
             np.subtract(x1, x2, out=y2)                    # det
-            np.abs(x1, out=x1)
-            np.abs(x2, out=x2)
-            np.add(x1, x2, out=x1)
-            np.multiply(x1, ORIENT2D_A, out=x1)
-            np.add(x1, UNDERFLOW_GUARD, out=x1)            # errbound
             np.sign(y2, out=y1)
             out[start:stop] = y1
-            np.abs(y2, out=y2)
-            undecided_mask = np.less_equal(y2, x1, out=np.empty(m, dtype=bool))
-            # NaN compares False above: catch it explicitly so it is validated.
-            undecided_mask |= np.isnan(y2)
+            # stage A on squares, as in the scalar orient2d (bounds.ORIENT2D_A_SQUARED_4)
+            np.multiply(x1, x1, out=x1)
+            np.multiply(x2, x2, out=x2)
+            np.add(x1, x2, out=x1)
+            np.multiply(x1, ORIENT2D_A_SQUARED_4, out=x1)
+            np.multiply(y2, y2, out=y2)
+            # NaN and inf (invalid or overflowing input) compare False: undecided, validated later
+            undecided_mask = ~np.greater(y2, x1, out=np.empty(m, dtype=bool))
             if undecided_mask.any():
                 undecided.append(np.flatnonzero(undecided_mask) + start)
     return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
