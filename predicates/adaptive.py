@@ -32,7 +32,7 @@ import sys
 from . import exact as _exact
 from ._validate import check_scalars
 from .bounds import (
-    INCIRCLE_A, INSPHERE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
+    INCIRCLE_A_LIFTS, INSPHERE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
     ORIENT3D_A, RESULT_ERRBOUND, UNDERFLOW_GUARD,
 )
 from .expansion import expansion_sum, two_diff, two_product, two_two_diff
@@ -251,21 +251,14 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
         ady = ay - dy
         bdy = by - dy
         cdy = cy - dy
-        bdxcdy = bdx * cdy
-        cdxbdy = cdx * bdy
         alift = adx * adx + ady * ady
-        cdxady = cdx * ady
-        adxcdy = adx * cdy
         blift = bdx * bdx + bdy * bdy
-        adxbdy = adx * bdy
-        bdxady = bdx * ady
         clift = cdx * cdx + cdy * cdy
-        det = (alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady))
-        p_bc = abs(bdxcdy) + abs(cdxbdy)
-        p_ca = abs(cdxady) + abs(adxcdy)
-        p_ab = abs(adxbdy) + abs(bdxady)
-        # underflow cofactors: p_bc + p_ca + p_ab <= alift + blift + clift (AM-GM)
-        errbound = (INCIRCLE_A * (p_bc * alift + p_ca * blift + p_ab * clift)
+        det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
+               + clift * (adx * bdy - bdx * ady))
+        # permanent bounded by products of lifts (AM-GM, bounds.INCIRCLE_A_LIFTS);
+        # the underflow cofactors are bounded by the lifts the same way
+        errbound = (INCIRCLE_A_LIFTS * (alift * blift + blift * clift + clift * alift)
                     + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
         if (det > errbound or -det > errbound) and not extra:
             return det
@@ -285,20 +278,16 @@ def incircle_stage(*args):
 
 
 def _incircle_filter(values):
+    """Stage A of incircle on validated floats: ``(det, "A")`` if decided, else ``(det, None)``."""
     ax, ay, bx, by, cx, cy, dx, dy = values
     adx, bdx, cdx = ax - dx, bx - dx, cx - dx
     ady, bdy, cdy = ay - dy, by - dy, cy - dy
-    bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
-    cdxady, adxcdy = cdx * ady, adx * cdy
-    adxbdy, bdxady = adx * bdy, bdx * ady
     alift = adx * adx + ady * ady
     blift = bdx * bdx + bdy * bdy
     clift = cdx * cdx + cdy * cdy
-    det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
-    p_bc = abs(bdxcdy) + abs(cdxbdy)
-    p_ca = abs(cdxady) + abs(adxcdy)
-    p_ab = abs(adxbdy) + abs(bdxady)
-    errbound = (INCIRCLE_A * (p_bc * alift + p_ca * blift + p_ab * clift)
+    det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
+           + clift * (adx * bdy - bdx * ady))
+    errbound = (INCIRCLE_A_LIFTS * (alift * blift + blift * clift + clift * alift)
                 + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
     if det > errbound or -det > errbound:
         return det, "A"

@@ -57,6 +57,13 @@ ORIENT2D_C = (9.0 + 64.0 * _E) * _E * _E
 # sqrt(2) - 1 slack exceeds any underflow error, so no separate guard is needed.
 ORIENT2D_A_SQUARED_4 = 4.0 * ORIENT2D_A * ORIENT2D_A * (1.0 + 8.0 * _E)
 
+# The incircle filters bound the permanent without abs(): by AM-GM,
+# |bdx*cdy| + |cdx*bdy| <= (blift + clift) / 2 and likewise for the other two
+# minors, so the permanent is at most alift*blift + blift*clift + clift*alift.
+# The (1 + 16 eps) factor covers the roundings of the lifts and of that sum,
+# which the paper's constant budgets for the permanent it computes instead.
+INCIRCLE_A_LIFTS = (10.0 + 96.0 * _E) * _E * (1.0 + 16.0 * _E)
+
 ORIENT3D_A = (7.0 + 56.0 * _E) * _E
 ORIENT3D_B = (3.0 + 28.0 * _E) * _E
 ORIENT3D_C = (26.0 + 288.0 * _E) * _E * _E

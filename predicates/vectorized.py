@@ -29,7 +29,7 @@ import numpy as np
 
 from ._validate import as_coordinate_array, first_nonfinite_row
 from .bounds import (
-    INCIRCLE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
+    INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
@@ -251,43 +251,36 @@ def _incircle_filter(a, b, c, d, out):
             bdy = b[start:stop, 1] - dy
             cdx = c[start:stop, 0] - dx
             cdy = c[start:stop, 1] - dy
-            bdxcdy = bdx * cdy
-            cdxbdy = cdx * bdy
-            cdxady = cdx * ady
-            adxcdy = adx * cdy
-            adxbdy = adx * bdy
-            bdxady = bdx * ady
             alift = adx * adx
             alift += ady * ady
             blift = bdx * bdx
             blift += bdy * bdy
             clift = cdx * cdx
             clift += cdy * cdy
-            det = alift * (bdxcdy - cdxbdy)
-            det += blift * (cdxady - adxcdy)
-            det += clift * (adxbdy - bdxady)
-            # permanents of the three minors, reusing the product buffers
-            np.abs(bdxcdy, out=bdxcdy)
-            bdxcdy += np.abs(cdxbdy, out=cdxbdy)
-            np.abs(cdxady, out=cdxady)
-            cdxady += np.abs(adxcdy, out=adxcdy)
-            np.abs(adxbdy, out=adxbdy)
-            adxbdy += np.abs(bdxady, out=bdxady)
-            # underflow cofactors: the three minor permanents sum to at most the lifts' sum
+            det = bdx * cdy
+            det -= cdx * bdy
+            det *= alift
+            minor = cdx * ady
+            minor -= adx * cdy
+            minor *= blift
+            det += minor
+            np.multiply(adx, bdy, out=minor)
+            minor -= bdx * ady
+            minor *= clift
+            det += minor
+            # error bound from products of lifts (AM-GM, bounds.INCIRCLE_A_LIFTS)
+            bound = alift * blift
+            bound += blift * clift
+            bound += clift * alift
+            bound *= INCIRCLE_A_LIFTS
             guard = alift + blift
             guard += clift
             guard *= 2.0 * UNDERFLOW_GUARD
             guard += UNDERFLOW_GUARD
-            bdxcdy *= alift
-            cdxady *= blift
-            adxbdy *= clift
-            bdxcdy += cdxady
-            bdxcdy += adxbdy
-            bdxcdy *= INCIRCLE_A
-            bdxcdy += guard
+            bound += guard
             out[start:stop] = np.sign(det)
             np.abs(det, out=det)
-            mask = det <= bdxcdy
+            mask = det <= bound
             mask |= np.isnan(det)
             if mask.any():
                 undecided.append(np.flatnonzero(mask) + start)
