@@ -14,6 +14,9 @@ _ARG_NAMES = {
 }
 
 
+_ONLY_FLOAT = {float}
+
+
 def arg_names(name: str) -> tuple[str, ...]:
     """The coordinate argument names of predicate ``name``, in order."""
     return _ARG_NAMES[name]
@@ -27,7 +30,7 @@ def check_scalars(name: str, args) -> list[float]:
     integers too large to be represented exactly, naming the argument.
     """
     names = _ARG_NAMES[name]
-    if len(args) == len(names) and all(type(v) is float for v in args) and all(map(math.isfinite, args)):
+    if len(args) == len(names) and set(map(type, args)) == _ONLY_FLOAT and all(map(math.isfinite, args)):
         return list(args)       # the common case, checked in C
     if len(args) != len(names):
         raise ValueError(

@@ -61,6 +61,8 @@ _MISSING = _Missing()
 
 def _given(args) -> tuple:
     """The arguments actually passed (absent trailing ones removed), for validation."""
+    if args[-1] is not _MISSING:        # absent arguments can only be trailing ones
+        return args
     return tuple(a for a in args if a is not _MISSING)
 
 
