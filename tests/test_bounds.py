@@ -75,3 +75,42 @@ def test_filter_never_accepts_a_wrong_sign_near_its_bound():
             accepted += 1
             assert (value > 0) - (value < 0) == P.exact.orient2d(ax, ay, bx, by, cx, cy)
     assert accepted > 100
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from strategies_predicates import doubles_in  # noqa: E402
+
+coords = doubles_in(-150, 150)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(coords, min_size=6, max_size=6))
+def test_orient2d_square_test_implies_the_papers_test(args):
+    """det**2 > ORIENT2D_A_SQUARED_4 * (l**2 + r**2) must imply |det| > ORIENT2D_A * (|l| + |r|),
+    the paper's stage-A condition, on the computed floats."""
+    ax, ay, bx, by, cx, cy = args
+    left = (ax - cx) * (by - cy)
+    right = (ay - cy) * (bx - cx)
+    det = left - right
+    if det * det > B.ORIENT2D_A_SQUARED_4 * (left * left + right * right):
+        assert abs(det) > B.ORIENT2D_A * (abs(left) + abs(right))
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(coords, min_size=8, max_size=8))
+def test_incircle_lift_bound_is_never_below_the_papers(args):
+    """INCIRCLE_A_LIFTS * (sum of lift products) >= INCIRCLE_A * permanent, on the computed floats."""
+    ax, ay, bx, by, cx, cy, dx, dy = args
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+    permanent = ((abs(bdx * cdy) + abs(cdx * bdy)) * alift + (abs(cdx * ady) + abs(adx * cdy)) * blift
+                 + (abs(adx * bdy) + abs(bdx * ady)) * clift)
+    lifts = alift * blift + blift * clift + clift * alift
+    assert B.INCIRCLE_A_LIFTS * lifts >= B.INCIRCLE_A * permanent
+
+
+def test_derived_filter_constants():
+    eps = B.EPSILON
+    assert B.ORIENT2D_A_SQUARED_4 == 4.0 * B.ORIENT2D_A * B.ORIENT2D_A * (1.0 + 8.0 * eps)
+    assert B.INCIRCLE_A_LIFTS == B.INCIRCLE_A * (1.0 + 16.0 * eps)
