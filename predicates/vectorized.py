@@ -89,6 +89,22 @@ def _check_finite(function, names, coords, rows):
 
 # --------------------------------------------------------------------------- exact stage
 
+_DEGREE = {"orient2d": 2, "incircle": 4, "orient3d": 3, "insphere": 5}
+
+
+def _drop_common_twos(d):
+    """Divide each row of int64 ``d`` by the largest power of two dividing all its entries.
+
+    The forms are homogeneous, so this keeps every sign; it makes integer and
+    grid coordinates small enough for plain int64 evaluation.
+    """
+    nonzero = d != 0
+    lowest = np.where(nonzero, d & -d, np.iinfo(np.int64).max)     # lowest set bit of each entry
+    row_lowest = lowest.min(axis=1)
+    power = np.where(nonzero.any(axis=1), np.log2(row_lowest.astype(np.float64)), 0).astype(np.int64)
+    return d >> power[:, None]
+
+
 def _exact_signs(name, block):
     """Exact signs of predicate ``name`` on the rows of ``block`` (M, k * dim) float64,
     the last ``dim`` columns being the point the others are differenced against.
@@ -96,9 +112,11 @@ def _exact_signs(name, block):
     Every double is ``m * 2**e`` with an integer ``m`` of at most 53 bits.  Each
     row is scaled to its own smallest exponent, which makes every coordinate an
     integer.  Where a row's exponents span at most 9 bits those integers stay
-    below 2**62 and the differences are taken in int64; other rows take them
-    on Python integers.  The determinant itself is evaluated on Python integers
-    in object arrays (products outgrow int64 at once).
+    below 2**62 and the differences are taken in int64; the row's common power
+    of two is divided out; rows whose differences are then small (integer
+    grids, say) are evaluated in plain int64, the others in base-2**24 digit
+    arithmetic (``limbs``).  Rows with wider exponent spans take the
+    differences and the determinant on Python integers in object arrays.
     """
     if block.shape[0] == 0:
         return np.zeros(0, dtype=np.int8)
@@ -115,12 +133,24 @@ def _exact_signs(name, block):
     out = np.empty(block.shape[0], dtype=np.int8)
     repeats = (block.shape[1] - dim) // dim
     if narrow.any():
-        # int64 differences (|d| < 2**63), then base-2**24 digit arithmetic
+        # int64 differences (|d| < 2**63), with the row's common power of two divided out
         scaled = np.left_shift(ints[narrow], shift[narrow])
         d = scaled[:, :-dim] - np.tile(scaled[:, -dim:], (1, repeats))
-        columns = [Limbs.from_int64(col, max(1, int(np.abs(col).max()).bit_length()))
-                   for col in d.T]
-        out[narrow] = form(*columns).sign()
+        d = _drop_common_twos(d)
+        signs = np.empty(d.shape[0], dtype=np.int8)
+        # Rows whose differences are small enough evaluate in plain int64: every
+        # intermediate of a degree-g form in b-bit numbers stays below 2**(g*(b+1)+3).
+        bits = np.frexp(np.abs(d).max(axis=1).astype(np.float64))[1]
+        small = _DEGREE[name] * (bits + 1) + 3 <= 62
+        if small.any():
+            det = form(*[col for col in d[small].T])
+            signs[small] = np.sign(det).astype(np.int8)
+        rest = ~small
+        if rest.any():
+            columns = [Limbs.from_int64(col, max(1, int(np.abs(col).max()).bit_length()))
+                       for col in d[rest].T]
+            signs[rest] = form(*columns).sign()
+        out[narrow] = signs
     wide = ~narrow
     if wide.any():
         scaled = np.left_shift(ints[wide].astype(object), shift[wide])

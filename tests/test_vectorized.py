@@ -144,3 +144,18 @@ def test_strided_views_are_read_in_place():
     assert got[:300].tolist() == [E.incircle(*r) for r in rows]
     got = P.orient2d_signs(*views[:3])
     assert got[:300].tolist() == [E.orient2d(*r[:6]) for r in rows]
+
+
+@pytest.mark.parametrize("name", list(SIGNS))
+@settings(max_examples=40, deadline=None)
+@given(bits=st.integers(1, 30), scale=st.integers(-1060, 980), seed=st.integers(0, 2 ** 32))
+def test_small_integer_rows_take_the_int64_path_exactly(name, bits, scale, seed):
+    """Grid-like rows (small integers times a power of two, many exact ties) against
+    the exact signs: they run through the plain-int64 and the digit paths."""
+    fn, exact, dim, k = SIGNS[name]
+    rng = np.random.default_rng(seed)
+    ints = rng.integers(-(2 ** bits), 2 ** bits, (50, dim * k))
+    ints[::4, dim:2 * dim] = ints[::4, :dim]            # repeated points: exact zeros
+    block = np.ldexp(ints.astype(np.float64), scale)
+    got = fn(*[block[:, j * dim:(j + 1) * dim] for j in range(k)])
+    assert got.tolist() == [exact(*row) for row in block.tolist()]
