@@ -159,3 +159,13 @@ def test_small_integer_rows_take_the_int64_path_exactly(name, bits, scale, seed)
     block = np.ldexp(ints.astype(np.float64), scale)
     got = fn(*[block[:, j * dim:(j + 1) * dim] for j in range(k)])
     assert got.tolist() == [exact(*row) for row in block.tolist()]
+
+
+def test_exact_stage_keeps_row_order_across_its_chunks():
+    from predicates.vectorized import EXACT_CHUNK_ROWS, _exact_signs
+    rng = np.random.default_rng(12)
+    n = 2 * EXACT_CHUNK_ROWS + 7
+    block = rng.random((n, 8))
+    block[::5, 6:8] = block[::5, 0:2]                   # exact zeros scattered through the chunks
+    got = _exact_signs("incircle", block)
+    assert got.tolist() == [E.incircle(*row) for row in block.tolist()]
