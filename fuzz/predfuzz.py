@@ -31,17 +31,20 @@ __all__ = ["resolve_impl", "classify", "judge_predicate_case", "PredicateResult"
 MISMATCH_KINDS = ("flipped", "false-zero", "missed-zero", "nan", "exception")
 
 
-def resolve_impl(impl: str):
-    """Import ``module:function`` and return the callable (``ValueError`` saying what went wrong)."""
+def resolve_impl(impl: str, *, label: str = "impl"):
+    """Import ``module:function`` and return the callable (``ValueError`` saying what went wrong).
+
+    ``label`` names the argument in the messages (``impl``, ``target``).
+    """
     if not isinstance(impl, str) or ":" not in impl:
-        raise ValueError(f"impl must be module:function (e.g. pyrobust_predicates:incircle), got {impl!r}")
+        raise ValueError(f"{label} must be module:function (e.g. pyrobust_predicates:incircle), got {impl!r}")
     module_name, _, function_name = impl.partition(":")
     try:
         function = getattr(importlib.import_module(module_name), function_name)
     except (ImportError, AttributeError) as exc:
-        raise ValueError(f"impl {impl!r}: cannot import {function_name!r} from {module_name!r}: {exc}") from exc
+        raise ValueError(f"{label} {impl!r}: cannot import {function_name!r} from {module_name!r}: {exc}") from exc
     if not callable(function):
-        raise ValueError(f"impl {impl!r} is not callable")
+        raise ValueError(f"{label} {impl!r}: {function_name!r} in {module_name!r} is not callable")
     return function
 
 

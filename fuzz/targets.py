@@ -34,6 +34,8 @@ import numpy as np
 
 import predicates
 
+from .predfuzz import resolve_impl
+
 __all__ = [
     "TARGET_NAMES", "TARGET_ERRORS", "TargetSpec", "TargetResult", "resolve_target", "call_target",
     "make_ccw", "normalize_output", "InProcessRunner", "ChildRunner", "make_runner", "run_target",
@@ -122,13 +124,8 @@ def resolve_target(name: str) -> TargetSpec:
     if ":" not in name:
         raise ValueError(f"unknown target {name!r}; choose one of {', '.join(TARGET_NAMES)} "
                          f"or give module:function (e.g. mypackage.mesh:delaunay)")
+    resolve_impl(name, label="target")          # fails now, with a clear message, not in the child
     module_name, _, function_name = name.partition(":")
-    try:
-        function = getattr(importlib.import_module(module_name), function_name)
-    except (ImportError, AttributeError) as exc:
-        raise ValueError(f"target {name!r}: cannot import {function_name!r} from {module_name!r}: {exc}") from exc
-    if not callable(function):
-        raise ValueError(f"target {name!r}: {function_name!r} in {module_name!r} is not callable")
     snippet = f"from {module_name} import {function_name}\ntriangles = {function_name}(points)"
     return TargetSpec(name, False, True, snippet, (module_name,))
 
