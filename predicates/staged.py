@@ -39,6 +39,18 @@ __all__ = ["orient2d", "incircle", "orient3d", "insphere"]
 _STAGED_COUNTS = {name: dict(counts) for name, counts in _COUNTS.items()}
 
 
+def _differences(values, dim):
+    """Split every coordinate minus the last point's into ``(heads, tails)``: the rounded
+    difference and its exact rounding error (two-diff), point by point."""
+    base = values[-dim:]
+    heads, tails = [], []
+    for i, v in enumerate(values[:-dim]):
+        head, tail = two_diff(v, base[i % dim])
+        heads.append(head)
+        tails.append(tail)
+    return heads, tails
+
+
 def incircle(*args):
     """Staged incircle: ``(value, stage)`` with stage in A, B, C, D, exact."""
     values = check_scalars("incircle", args)
@@ -52,13 +64,8 @@ def incircle(*args):
 
 def _incircle_stages(values):
     counts = _STAGED_COUNTS["incircle"]
-    ax, ay, bx, by, cx, cy, dx, dy = values
-    adx, adxtail = two_diff(ax, dx)
-    bdx, bdxtail = two_diff(bx, dx)
-    cdx, cdxtail = two_diff(cx, dx)
-    ady, adytail = two_diff(ay, dy)
-    bdy, bdytail = two_diff(by, dy)
-    cdy, cdytail = two_diff(cy, dy)
+    (adx, ady, bdx, bdy, cdx, cdy), (adxtail, adytail, bdxtail, bdytail, cdxtail, cdytail) = \
+        _differences(values, 2)
 
     # Stage B: exact determinant of the rounded differences.
     ex, ey = Expansion([adx]), Expansion([ady])
@@ -131,16 +138,9 @@ def insphere(*args):
 
 def _orient3d_stages(values):
     counts = _STAGED_COUNTS["orient3d"]
-    ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz = values
-    adx, adxtail = two_diff(ax, dx)
-    bdx, bdxtail = two_diff(bx, dx)
-    cdx, cdxtail = two_diff(cx, dx)
-    ady, adytail = two_diff(ay, dy)
-    bdy, bdytail = two_diff(by, dy)
-    cdy, cdytail = two_diff(cy, dy)
-    adz, adztail = two_diff(az, dz)
-    bdz, bdztail = two_diff(bz, dz)
-    cdz, cdztail = two_diff(cz, dz)
+    heads, tails = _differences(values, 3)
+    adx, ady, adz, bdx, bdy, bdz, cdx, cdy, cdz = heads
+    adxtail, adytail, adztail, bdxtail, bdytail, bdztail, cdxtail, cdytail, cdztail = tails
 
     ex, ey = Expansion([adx]), Expansion([ady])
     fx, fy = Expansion([bdx]), Expansion([bdy])
@@ -182,12 +182,7 @@ def _orient3d_stages(values):
 def _insphere_stages(values):
     counts = _STAGED_COUNTS["insphere"]
     _, _, permanent = _insphere_filter(values)
-    ex, ey, ez = values[12:15]
-    heads, tails = [], []
-    for i in range(12):
-        head, tail = two_diff(values[i], (ex, ey, ez)[i % 3])
-        heads.append(head)
-        tails.append(tail)
+    heads, tails = _differences(values, 3)
     stage_b = _insphere_formula(*[Expansion([h]) for h in heads])
     det = stage_b.estimate()
     errbound = INSPHERE_B * permanent
