@@ -15,11 +15,21 @@ import sys
 _PACKAGES = ("predicates", "triangulate", "verify", "fuzz")
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("circumspect")
+    except PackageNotFoundError:   # run from a checkout that was never installed
+        return "(not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the top-level parser with every package's subcommands registered."""
     parser = argparse.ArgumentParser(
         prog="circumspect",
         description="Exact predicates, exact Delaunay triangulators, an exact verifier and fuzzers.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for package in _PACKAGES:
         try:

@@ -18,9 +18,10 @@ See :func:`run_campaign` and :func:`replay`.
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +29,7 @@ import numpy as np
 
 from . import corpus as _corpus
 from . import strategies as _strategies
+from .executors import batch_ranges, open_executor, run_batches
 from .shrink import ShrinkStats, shrink_points
 from .targets import TARGET_ERRORS, make_runner, resolve_target, run_target
 
@@ -46,6 +48,7 @@ class Verdict:
     triangles: np.ndarray | None
     report: dict | None
     message: str = ""
+    killed_worker: bool = False   # the case killed the worker process (reproducibly): never re-run here
 
     @property
     def failed(self) -> bool:
@@ -96,6 +99,7 @@ class CampaignConfig:
     isolate: bool | None = None
     quiet: bool = False
     progress: bool | None = None   # None: a bar on stderr when it is a terminal and not quiet
+    scheduler: str | None = None   # tcp://HOST:PORT of a Dask scheduler; None: local (see workers)
 
 
 @dataclass
@@ -111,9 +115,18 @@ class CampaignResult:
     table: dict = field(default_factory=dict)          # family -> {"cases": n, "failed": n, check: n}
     new_reproducers: list = field(default_factory=list)
     known_reproducers: int = 0
+    interrupted: str | None = None      # "SIGINT" or "SIGTERM" when a signal stopped the campaign
+    storage_error: str | None = None    # why the corpus could not be written mid-campaign
+    lost_workers: int = 0               # worker deaths survived (their cases were re-run)
+    executor: str = ""
 
     @property
     def exit_status(self) -> int:
+        """130/143 interrupted by SIGINT/SIGTERM, 2 storage failed, 1 failures found, else 0."""
+        if self.interrupted:
+            return 128 + int(signal.Signals[self.interrupted])
+        if self.storage_error:
+            return 2
         return 1 if self.failures else 0
 
 
@@ -143,19 +156,27 @@ def _validate(config: CampaignConfig) -> CampaignConfig:
     return config
 
 
-# --------------------------------------------------------------------------- worker processes
+# --------------------------------------------------------------------------- worker side
 
-_WORKER = {}
+_RUNNERS = threading.local()   # per thread: a Dask worker may run several batches at once
 
 
-def _worker_init(target: str, timeout: float, isolate: bool | None) -> None:
-    spec = resolve_target(target)
-    _WORKER["runner"] = make_runner(spec, timeout=timeout, isolate=isolate)
+def _runner_for(target: str, timeout: float, isolate: bool | None):
+    """This thread's runner for ``target`` (made once; a ChildRunner keeps its child process)."""
+    cache = _RUNNERS.__dict__.setdefault("runners", {})
+    key = (target, timeout, isolate)
+    if key not in cache:
+        cache[key] = make_runner(resolve_target(target), timeout=timeout, isolate=isolate)
+    return cache[key]
+
+
+def _close_runners() -> None:
+    for runner in _RUNNERS.__dict__.pop("runners", {}).values():
+        runner.close()
 
 
 def _run_cases(seed: int, start: int, stop: int, families, n: int, runner=None) -> list:
-    """Judge cases ``start <= i < stop``; full data only for failures."""
-    runner = runner if runner is not None else _WORKER["runner"]
+    """Judge cases ``start <= i < stop`` with ``runner``; full data only for failures."""
     out = []
     for case in range(start, stop):
         family, pts = case_points(seed, case, families, n)
@@ -165,6 +186,12 @@ def _run_cases(seed: int, start: int, stop: int, families, n: int, runner=None) 
         else:
             out.append((case, family, (), None, None))
     return out
+
+
+def _judge_batch(target: str, timeout: float, isolate: bool | None, seed: int, families, n: int,
+                 lo: int, hi: int) -> list:
+    """The task a worker runs (any executor): judge cases ``lo <= i < hi`` of the campaign."""
+    return _run_cases(seed, lo, hi, families, n, _runner_for(target, timeout, isolate))
 
 
 # --------------------------------------------------------------------------- the campaign
@@ -194,14 +221,17 @@ def _reproducer(config, spec, family, case, pts, verdict, *, shrunk, original=No
     }
 
 
-def _shrink_and_store(config, spec, runner, path, family, case, pts, verdict) -> dict:
+def _shrink_and_store(config, spec, runner, path, family, case, pts, verdict, stop=None) -> dict | None:
+    """Shrink a stored failure and rewrite it; None (the unshrunk file stays) when stopped meanwhile."""
     wanted = set(verdict.checks)
 
     def still_fails(candidate):
         return set(judge(runner, candidate).checks) == wanted
 
     stats = ShrinkStats()
-    small = shrink_points(pts, still_fails, seconds=config.shrink_seconds, stats=stats)
+    small = shrink_points(pts, still_fails, seconds=config.shrink_seconds, stats=stats, stop=stop)
+    if stats.stopped:
+        return None          # the next run with this corpus finishes the shrinking
     final = judge(runner, small)
     if set(final.checks) != wanted:  # a flaky target (e.g. a time-out): keep the original
         small, final = pts, verdict
@@ -211,10 +241,43 @@ def _shrink_and_store(config, spec, runner, path, family, case, pts, verdict) ->
     return data
 
 
+class _Interruption:
+    """SIGINT/SIGTERM while a campaign runs: remember the first, stop handing out work."""
+
+    def __init__(self):
+        self.signal = None
+        self._previous = {}
+
+    def __call__(self, signum, frame):
+        if self.signal is None:
+            self.signal = signum
+
+    def __bool__(self):
+        return self.signal is not None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self)
+        return self
+
+    def __exit__(self, *exc):
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+
 def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
     """Run a campaign (see the module docstring); print the summary table to ``out`` (stdout).
 
-    Raises ``ValueError`` for a bad configuration or target (a usage error).
+    Cases run in this process (``workers=1``), in a local process pool
+    (``workers > 1``) or on the Dask cluster at ``config.scheduler``; the
+    results are recorded in case order, so the table and the stored
+    reproducers do not depend on where the cases ran.  Only this process
+    writes the corpus.  SIGINT/SIGTERM stop the campaign cleanly: no new
+    work, the finished prefix is recorded, the summary printed, and
+    ``exit_status`` is 130/143; the next run resumes.  Raises ``ValueError``
+    for a bad configuration, target, scheduler, or a corpus that cannot be
+    written (checked before any case runs).
     """
     from tqdm import tqdm
 
@@ -222,7 +285,7 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
     config = _validate(config)
     spec = resolve_target(config.target)
     corpus_dir = Path(config.corpus)
-    corpus_dir.mkdir(parents=True, exist_ok=True)
+    _corpus.prepare_directory(corpus_dir)
     known = {}
     unshrunk = []
     for path, data in _corpus.load_reproducers(corpus_dir):
@@ -234,110 +297,108 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
     first_case = 0
     if state_file.exists():
         first_case = int(_corpus.read_json(state_file).get("next_case", 0))
+    # Written now: an unwritable corpus shows before any work is done.
+    _corpus.write_json_atomic(state_file, {"target": config.target, "seed": config.seed, "next_case": first_case})
     result = CampaignResult(config.target, config.seed, first_case, known_reproducers=len(known))
     families = tuple(config.families)
     table = {f: {"cases": 0, "failed": 0} for f in families}
     result.table = table
-    runner = make_runner(spec, timeout=config.timeout, isolate=config.isolate)
     show = config.progress if config.progress is not None else (not config.quiet and sys.stderr.isatty())
     start_time = time.monotonic()
-    try:
-        for path, data in unshrunk:  # left unshrunk by a campaign that was stopped
-            pts = _corpus.points_from_json(data)
-            verdict = judge(runner, pts)
-            if set(verdict.checks) == set(data["checks"]):
-                config_for = CampaignConfig(**{**config.__dict__, "seed": data.get("seed", config.seed)})
-                _shrink_and_store(config_for, spec, runner, path, data["family"], data.get("case"), pts, verdict)
+    with _Interruption() as interrupted:
+        pool = open_executor(workers=config.workers if config.scheduler is None else 1,
+                             scheduler=config.scheduler, preload=("numpy", "fuzz.campaign", *spec.modules))
+        result.executor = pool.description
+        runner = _runner_for(config.target, config.timeout, config.isolate)
+        bar = None
+        try:
+            for path, data in unshrunk:  # left unshrunk by a campaign that was stopped
+                if interrupted:
+                    break
+                pts = _corpus.points_from_json(data)
+                verdict = judge(runner, pts)
+                if set(verdict.checks) == set(data["checks"]):
+                    config_for = CampaignConfig(**{**config.__dict__, "seed": data.get("seed", config.seed)})
+                    _shrink_and_store(config_for, spec, runner, path, data["family"], data.get("case"), pts,
+                                      verdict, stop=lambda: bool(interrupted))
 
-        deadline = start_time + config.seconds if config.seconds is not None else None
-        last_case = first_case + config.cases if config.cases is not None else None
-        bar = tqdm(total=config.cases, unit="case", file=sys.stderr, disable=not show,
-                   desc=f"fuzz {config.target}", dynamic_ncols=True)
-        done_chunks = set()
-        watermark = first_case
+            deadline = start_time + config.seconds if config.seconds is not None else None
+            last_case = first_case + config.cases if config.cases is not None else None
+            bar = tqdm(total=config.cases, unit="case", file=sys.stderr, disable=not show,
+                       desc=f"fuzz {config.target}", dynamic_ncols=True)
 
-        def record(batch):
-            nonlocal watermark
-            for case, family, checks, pts, verdict in batch:
-                row = table[family]
-                row["cases"] += 1
-                result.cases_run += 1
-                if not checks:
-                    continue
-                result.failures += 1
-                row["failed"] += 1
-                for check in checks:
-                    row[check] = row.get(check, 0) + 1
-                signature = (config.target, tuple(checks), family)
-                if signature in known:
-                    continue
-                path = _corpus.reproducer_path(corpus_dir, signature)
-                known[signature] = path
-                # Stored before shrinking: a campaign killed while shrinking loses nothing.
-                _corpus.write_json_atomic(path, _reproducer(config, spec, family, case, pts, verdict,
-                                                            shrunk=False))
-                _shrink_and_store(config, spec, runner, path, family, case, pts, verdict)
-                result.new_reproducers.append(path)
-            bar.update(len(batch))
-            bar.set_postfix(failures=result.failures, stored=len(result.new_reproducers), refresh=False)
-            done_chunks.add(batch[0][0])
-            while watermark in done_chunks:
-                done_chunks.discard(watermark)
-                watermark += _CHUNK
-            if last_case is not None:
-                watermark = min(watermark, last_case)
-            _corpus.write_json_atomic(state_file, {"target": config.target, "seed": config.seed,
-                                                   "next_case": watermark})
+            def stopping():
+                return bool(interrupted) or result.storage_error is not None
 
-        def chunks():
-            case = first_case
-            while True:
-                if deadline is not None and time.monotonic() >= deadline:
+            def record(lo, hi, batch):
+                if result.storage_error is not None:
                     return
-                if last_case is not None and case >= last_case:
+                try:
+                    _record(config, spec, runner, result, known, corpus_dir, batch, stopping)
+                    _corpus.write_json_atomic(state_file, {"target": config.target, "seed": config.seed,
+                                                           "next_case": lo + len(batch)})
+                except OSError as exc:   # e.g. the disk filled up: stop, keep what is stored
+                    result.storage_error = f"cannot write to the corpus {str(corpus_dir)!r}: {exc}"
                     return
-                stop = case + _CHUNK if last_case is None else min(case + _CHUNK, last_case)
-                yield case, stop
-                case = stop
+                bar.update(len(batch))
+                bar.set_postfix(failures=result.failures, stored=len(result.new_reproducers), refresh=False)
 
-        if config.workers == 1:
-            for lo, hi in chunks():
-                record(_run_cases(config.seed, lo, hi, families, config.points, runner))
-        else:
-            _run_parallel(config, families, chunks(), record)
-        bar.close()
-    finally:
-        runner.close()
+            def crashed(case, message):
+                family, pts = case_points(config.seed, case, families, config.points)
+                return (case, family, ("crash",), pts,
+                        Verdict(("crash",), None, None, message, killed_worker=True))
+
+            stats = run_batches(pool, _judge_batch,
+                                (config.target, config.timeout, config.isolate, config.seed, families,
+                                 config.points),
+                                batch_ranges(first_case, last_case, _CHUNK, deadline=deadline),
+                                on_batch=record, on_crash=crashed, stop=stopping,
+                                drain_seconds=config.timeout + 5)
+            result.lost_workers = stats.lost_workers
+        finally:
+            if bar is not None:
+                bar.close()
+            pool.close()
+            _close_runners()
+    if interrupted:
+        result.interrupted = signal.Signals(interrupted.signal).name
     result.seconds = time.monotonic() - start_time
-    print(format_summary(result, families), file=out)
+    print(format_summary(result, families, corpus=corpus_dir), file=out)
     return result
 
 
-def _run_parallel(config, families, chunk_iter, record) -> None:
-    import multiprocessing
+def _record(config, spec, runner, result, known, corpus_dir, batch, stopping) -> None:
+    """Count one batch's cases in case order; store (then shrink) each failure with a new signature."""
+    for case, family, checks, pts, verdict in batch:
+        row = result.table[family]
+        row["cases"] += 1
+        result.cases_run += 1
+        if not checks:
+            continue
+        result.failures += 1
+        row["failed"] += 1
+        for check in checks:
+            row[check] = row.get(check, 0) + 1
+        signature = (config.target, tuple(checks), family)
+        if signature in known:
+            continue
+        path = _corpus.reproducer_path(corpus_dir, signature)
+        known[signature] = path
+        # Stored before shrinking: a campaign killed while shrinking loses nothing.
+        killer = verdict.killed_worker
+        _corpus.write_json_atomic(path, _reproducer(config, spec, family, case, pts, verdict, shrunk=killer))
+        if not killer:   # shrinking a case that kills its process here would kill the campaign
+            _shrink_and_store(config, spec, runner, path, family, case, pts, verdict, stop=stopping)
+        result.new_reproducers.append(path)
 
-    context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(config.workers, mp_context=context, initializer=_worker_init,
-                             initargs=(config.target, config.timeout, config.isolate)) as pool:
-        pending = set()
-        exhausted = False
-        while True:
-            while not exhausted and len(pending) < 2 * config.workers:
-                try:
-                    lo, hi = next(chunk_iter)
-                except StopIteration:
-                    exhausted = True
-                    break
-                pending.add(pool.submit(_run_cases, config.seed, lo, hi, families, config.points))
-            if not pending:
-                return
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for future in finished:
-                record(future.result())
 
+def format_summary(result: CampaignResult, families, *, corpus=None) -> str:
+    """The family x check table of a campaign: cases, failing cases, and failing cases per check.
 
-def format_summary(result: CampaignResult, families) -> str:
-    """The family x check table of a campaign: cases, failing cases, and failing cases per check."""
+    Below it: how many failing cases, which reproducers were stored (one per
+    signature), how to replay them, and, for a stopped campaign, why it
+    stopped and how to resume.
+    """
     seen = {c for row in result.table.values() for c in row if c not in ("cases", "failed")}
     columns = list(VERIFY_CHECKS) + [e for e in TARGET_ERRORS if e in seen]
     head = ["family", "cases", "failed"] + columns
@@ -352,9 +413,11 @@ def format_summary(result: CampaignResult, families) -> str:
             totals[c] += row.get(c, 0)
     rows.append(["total"] + [str(totals[c]) for c in ["cases", "failed"] + columns])
     widths = [max(len(r[i]) for r in rows + [head]) for i in range(len(head))]
-    lines = [f"campaign: target {result.target}, seed {result.seed}, cases {result.first_case}.."
-             f"{result.first_case + result.cases_run - 1}, {result.seconds:.1f} s, "
-             f"{result.cases_run / result.seconds if result.seconds else 0:.0f} cases/s"]
+    span = (f"cases {result.first_case}..{result.first_case + result.cases_run - 1}" if result.cases_run
+            else f"no case completed after case {result.first_case - 1}" if result.first_case else "no case completed")
+    lines = [f"campaign: target {result.target}, seed {result.seed}, {span}, {result.seconds:.1f} s, "
+             f"{result.cases_run / result.seconds if result.seconds else 0:.0f} cases/s"
+             + (f", on {result.executor}" if result.executor else "")]
 
     def fmt(r):
         return "  ".join([r[0].ljust(widths[0])] + [v.rjust(w) for v, w in zip(r[1:], widths[1:])])
@@ -364,59 +427,95 @@ def format_summary(result: CampaignResult, families) -> str:
     lines.extend(fmt(r) for r in rows)
     stored = len(result.new_reproducers)
     lines.append(f"{result.failures} failing case{'s' if result.failures != 1 else ''}; "
-                 f"{stored} new reproducer{'s' if stored != 1 else ''} stored"
-                 + (f" ({result.known_reproducers} already in the corpus)" if result.known_reproducers else ""))
+                 f"{stored} new reproducer{'s' if stored != 1 else ''} stored, one per signature "
+                 f"(target, checks, family)"
+                 + (f"; {result.known_reproducers} already in the corpus" if result.known_reproducers else ""))
     for path in result.new_reproducers:
         lines.append(f"  {path}")
+    if result.lost_workers:
+        lines.append(f"{result.lost_workers} worker process{'es' if result.lost_workers != 1 else ''} lost; "
+                     f"their cases were re-run, none lost or counted twice")
+    where = str(corpus) if corpus is not None else "DIR"
+    if result.failures and (stored or result.known_reproducers):
+        example = str(result.new_reproducers[0]) if result.new_reproducers else f"{where}/FILE.json"
+        lines.append(f"next: 'circumspect replay {where}' re-runs every reproducer; each file's \"python\" "
+                     f"field is a paste-ready snippet: python -c \"import json; "
+                     f"exec(json.load(open('{example}'))['python'])\"")
+    if result.interrupted:
+        lines.append(f"interrupted by {result.interrupted}: everything found is stored; run the same command "
+                     f"again to resume at case {result.first_case + result.cases_run}")
+    if result.storage_error:
+        lines.append(f"stopped: {result.storage_error}")
     return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- replay
 
 def replay(directory, *, target: str | None = None, timeout: float = 10.0, out=None) -> int:
-    """Re-run every stored reproducer of ``directory``; return 1 if any still fails, else 0.
+    """Re-run every stored reproducer of ``directory`` (or the one reproducer file it names).
 
     ``target`` replays triangulation reproducers against another target (e.g.
     our own triangulators on points that broke scipy).  Prints one line per
-    reproducer: its file, target, recorded checks and the checks failing now.
-    Raises ``ValueError`` when the directory does not exist or a target is unusable.
+    file: its name, target, recorded checks and the checks failing now, or
+    why it could not be replayed (unreadable file, missing fields, another
+    format, a library that is not installed) and goes on with the next.
+    Returns 1 if any reproducer still fails, else 2 if any file could not be
+    replayed, else 0.  Raises ``ValueError`` when ``directory`` does not
+    exist or ``target`` is unusable.
     """
     from .predfuzz import judge_predicate_case
 
     out = out if out is not None else sys.stdout
-    entries = _corpus.load_reproducers(Path(directory))
+    entries = _corpus.scan(directory)
+    if target is not None:
+        resolve_target(target)
     runners = {}
-    still = 0
+    still = unusable = 0
     rows = []
+    problems = []
     try:
-        for path, data in entries:
-            if data.get("kind") == "predicate":
-                now = judge_predicate_case(data["impl"], data["predicate"], data["args"],
-                                           negated=data.get("convention") == "negated")
-                label = f"{data['impl']} {data['predicate']}"
-                recorded = f"exact {data['expected']}, got {data['got']}"
-                current = "pass" if now is None else f"exact {now[0]}, got {now[1]}"
-                failing = now is not None
-            else:
-                name = target or data["target"]
-                if name not in runners:
-                    spec = resolve_target(name)
-                    runners[name] = make_runner(spec, timeout=timeout)
-                verdict = judge(runners[name], _corpus.points_from_json(data))
-                label = name
-                recorded = "+".join(data["checks"]) + ("" if name == data["target"] else f" ({data['target']})")
-                current = "+".join(verdict.checks) if verdict.failed else "pass"
-                failing = verdict.failed
+        for path, data, problem in entries:
+            name = os.path.basename(path)
+            if data is None:
+                unusable += 1
+                rows.append((name, "-", "-", "not replayed"))
+                problems.append(problem)
+                continue
+            try:
+                if data.get("kind") == "predicate":
+                    now = judge_predicate_case(data["impl"], data["predicate"], data["args"],
+                                               negated=data.get("convention") == "negated")
+                    label = f"{data['impl']} {data['predicate']}"
+                    recorded = f"exact {data['expected']}, got {data['got']}"
+                    current = "pass" if now is None else f"exact {now[0]}, got {now[1]}"
+                    failing = now is not None
+                else:
+                    label = target or data["target"]
+                    if label not in runners:
+                        runners[label] = make_runner(resolve_target(label), timeout=timeout)
+                    verdict = judge(runners[label], _corpus.points_from_json(data))
+                    recorded = "+".join(data["checks"]) + ("" if label == data["target"] else f" ({data['target']})")
+                    current = "+".join(verdict.checks) if verdict.failed else "pass"
+                    failing = verdict.failed
+            except ValueError as exc:   # a target not installed, malformed points, ...
+                unusable += 1
+                rows.append((name, str(data.get("target") or data.get("impl")), "-", "not replayed"))
+                problems.append(f"{path}: {exc}")
+                continue
             still += failing
-            rows.append((os.path.basename(path), label, recorded, current))
+            rows.append((name, label, recorded, current))
     finally:
         for runner in runners.values():
             runner.close()
     head = ("reproducer", "target", "recorded", "now")
     widths = [max([len(head[i])] + [len(r[i]) for r in rows]) for i in range(4)]
-    print("  ".join(h.ljust(w) for h, w in zip(head, widths)), file=out)
+    print("  ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip(), file=out)
     for r in rows:
-        print("  ".join(v.ljust(w) for v, w in zip(r, widths)), file=out)
-    print(f"{len(rows)} reproducer{'s' if len(rows) != 1 else ''} replayed; {still} still fail"
-          f"{'s' if still == 1 else ''}", file=out)
-    return 1 if still else 0
+        print("  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip(), file=out)
+    replayed = len(rows) - unusable
+    print(f"{replayed} reproducer{'s' if replayed != 1 else ''} replayed; {still} still fail"
+          f"{'s' if still == 1 else ''}" + (f"; {unusable} file{'s' if unusable != 1 else ''} not replayed:"
+                                             if unusable else ""), file=out)
+    for problem in problems:
+        print(f"  {problem}", file=out)
+    return 1 if still else 2 if unusable else 0

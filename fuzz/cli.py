@@ -50,15 +50,21 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "fuzz", help="fuzz a triangulator, verify every output exactly, keep and shrink failures",
         description="Run adversarial point sets through a triangulator, check each output with the exact "
-                    "verifier, store every new failure (target, checks, family) in the corpus directory "
-                    "before shrinking it, and print a family x check table. Exit 1 if any case failed.")
+                    "verifier, store the first failure of each signature (target, checks, family) in the corpus "
+                    "directory before shrinking it, and print a family x check table. Ctrl-C (SIGINT) "
+                    "or SIGTERM stops it cleanly; the same command resumes. Exit status: 0 no failure, "
+                    "1 failures found, 2 unusable input or corpus, 130/143 interrupted.")
     p.add_argument("--target", required=True,
                    help=f"one of {', '.join(TARGET_NAMES)}, or module:function returning triangles")
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--seconds", type=_positive_float, help="time spent generating cases (default 30)")
     budget.add_argument("--cases", type=_int_at_least(1), help="number of cases")
     p.add_argument("--seed", type=_int_at_least(0), default=0, help="campaign seed (default 0)")
-    p.add_argument("--workers", type=_int_at_least(1), default=1, help="parallel processes (default 1)")
+    p.add_argument("--workers", type=_int_at_least(1), default=1,
+                   help="local worker processes (default 1: this process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="run the cases on the Dask cluster of this scheduler instead (pip install "
+                        "'circumspect[cluster]'; start it with 'dask scheduler' and 'dask worker ADDRESS')")
     p.add_argument("--families", type=_families(FAMILIES), action="extend",
                    help=f"comma-separated families to rotate through (default all: {', '.join(FAMILIES)})")
     p.add_argument("--points", type=_int_at_least(3), default=50, help="points per case (default 50)")
@@ -73,11 +79,15 @@ def register(subparsers) -> None:
     p.set_defaults(func=_cmd_fuzz)
 
     r = subparsers.add_parser("replay", help="re-run every stored reproducer (exit 1 if any still fails)",
-                              description="Re-run every reproducer stored in DIR against its target "
-                                          "(or --target) and report which still fail.")
-    r.add_argument("directory", metavar="DIR")
+                              description="Re-run every reproducer stored in DIR (or the one FILE) against "
+                                          "its target (or --target) and report, file by file, which still "
+                                          "fail; a file that cannot be replayed is reported and skipped. "
+                                          "Exit status: 1 if any still fails, else 2 if any file could not "
+                                          "be replayed, else 0.")
+    r.add_argument("directory", metavar="DIR", help="a corpus directory (from fuzz --corpus) or one reproducer .json file")
     r.add_argument("--target", help="replay triangulation cases against this target instead")
-    r.add_argument("--timeout", type=_positive_float, default=10.0)
+    r.add_argument("--timeout", type=_positive_float, default=10.0,
+                   help="seconds allowed per target call in a child process (default 10)")
     r.set_defaults(func=_cmd_replay)
 
     q = subparsers.add_parser(
@@ -112,7 +122,8 @@ def _cmd_fuzz(args) -> int:
                             seed=args.seed, workers=args.workers,
                             families=tuple(dict.fromkeys(args.families)) if args.families else FAMILIES,
                             points=args.points, timeout=args.timeout, shrink_seconds=args.shrink_seconds,
-                            isolate=True if args.isolate else None, quiet=args.quiet)
+                            isolate=True if args.isolate else None, quiet=args.quiet,
+                            scheduler=args.scheduler)
     try:
         result = run_campaign(config)
     except ValueError as exc:

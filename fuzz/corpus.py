@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FORMAT", "write_json_atomic", "read_json", "reproducer_path", "load_reproducers",
+__all__ = ["FORMAT", "StorageError", "prepare_directory", "write_json_atomic", "read_json", "reproducer_path", "load_reproducers",
            "triangulation_snippet", "predicate_snippet", "points_from_json"]
 
 FORMAT = "circumspect-fuzz/1"
@@ -64,13 +64,39 @@ def write_json_atomic(path: Path, data: dict) -> Path:
     return path
 
 
+class StorageError(ValueError):
+    """The corpus directory cannot be created or written (the message names the path)."""
+
+
+def prepare_directory(directory) -> Path:
+    """Create ``directory`` if needed and prove it writable now, before any work is done.
+
+    Writes and removes a small probe file the way reproducers are written.
+    Raises :class:`StorageError` naming the path and the cause (a file in the
+    way, a read-only file system, missing permissions, an immutable directory).
+    """
+    directory = Path(directory)
+    if directory.exists() and not directory.is_dir():
+        raise StorageError(f"corpus {str(directory)!r} exists and is not a directory; "
+                           f"give a directory (created if missing)")
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        probe = write_json_atomic(directory / f".write-probe-{os.getpid()}.json", {"probe": True})
+        probe.unlink()
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise StorageError(f"corpus directory {str(directory)!r} cannot be written ({reason}); "
+                           f"choose another --corpus or fix its permissions") from None
+    return directory
+
+
 def read_json(path: Path) -> dict:
     """Load one JSON file; ``ValueError`` naming the file when it is not valid JSON."""
     try:
         with open(path, encoding="utf-8") as handle:
             return json.load(handle)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not a valid JSON file: {exc}") from exc
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not a valid JSON file ({exc}); fix or delete the file") from exc
 
 
 def _slug(text: str) -> str:
@@ -108,6 +134,51 @@ def load_reproducers(directory: Path) -> list[tuple[Path, dict]]:
     return out
 
 
+def scan(location) -> list[tuple[Path, dict | None, str]]:
+    """Every reproducer file at ``location`` (a directory, or one ``.json`` file), unparsed ones included.
+
+    Returns ``(path, data, problem)`` per file, sorted by name: ``data`` the
+    parsed reproducer, or None with ``problem`` saying what is wrong with the
+    file and how to fix it.  Files of another format are listed with a
+    problem too (never skipped silently); state files are left out.  Raises
+    ``ValueError`` when ``location`` does not exist.
+    """
+    location = Path(location)
+    if location.is_file():
+        paths = [location]
+    elif location.is_dir():
+        paths = [p for p in sorted(location.glob("*.json")) if not p.name.endswith(STATE_SUFFIX)]
+    else:
+        raise ValueError(f"{str(location)!r} does not exist: give a corpus directory or a reproducer .json file")
+    out = []
+    for path in paths:
+        try:
+            data = read_json(path)
+        except (OSError, ValueError) as exc:
+            out.append((path, None, str(exc) if isinstance(exc, ValueError) else f"{path}: cannot be read ({exc})"))
+            continue
+        if not isinstance(data, dict) or data.get("format") != FORMAT:
+            found = data.get("format") if isinstance(data, dict) else type(data).__name__
+            out.append((path, None, f"{path}: not a circumspect reproducer (format {found!r}, expected "
+                                    f"{FORMAT!r}); move it out of the corpus"))
+            continue
+        kind = data.get("kind")
+        needed = {"triangulation": ("target", "checks", "points"),
+                  "predicate": ("impl", "predicate", "args", "expected", "got")}.get(kind)
+        if needed is None:
+            out.append((path, None, f"{path}: unknown reproducer kind {kind!r} (expected 'triangulation' "
+                                    f"or 'predicate'); fix or delete the file"))
+            continue
+        missing = [name for name in needed if name not in data]
+        if missing:
+            out.append((path, None, f"{path}: the {kind} reproducer lacks the field"
+                                    f"{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))}; "
+                                    f"restore it from the campaign that wrote it, or delete the file"))
+            continue
+        out.append((path, data, ""))
+    return out
+
+
 def points_from_json(data: dict) -> np.ndarray:
     """The ``points`` of a reproducer as a float64 (n, 2) array (``ValueError`` if malformed)."""
     arr = np.array(data.get("points"), dtype=np.float64)
@@ -129,8 +200,9 @@ def triangulation_snippet(target_snippet: str, points: np.ndarray, checks, *, pr
     replaces the verification lines: the call itself is the reproducer.
     """
     if error:
-        return "\n".join(["import numpy as np", "", _points_literal(points),
-                          f"# recorded {'/'.join(checks)}: {error}", target_snippet]) + "\n"
+        # Every line of the message commented: Qhull's messages run over many lines.
+        comment = "\n".join(f"# {line}".rstrip() for line in f"recorded {'/'.join(checks)}: {error}".splitlines())
+        return "\n".join(["import numpy as np", "", _points_literal(points), comment, target_snippet]) + "\n"
     lines = ["import numpy as np", "import verify", "", _points_literal(points), target_snippet]
     lines.append("triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)")
     if not promises_ccw:

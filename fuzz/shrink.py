@@ -53,9 +53,10 @@ class ShrinkStats:
     def __init__(self):
         self.evaluations = 0
         self.exhausted = False
+        self.stopped = False
 
     def __repr__(self):
-        return f"ShrinkStats(evaluations={self.evaluations}, exhausted={self.exhausted})"
+        return f"ShrinkStats(evaluations={self.evaluations}, exhausted={self.exhausted}, stopped={self.stopped})"
 
 
 class _Budget(Exception):
@@ -64,13 +65,15 @@ class _Budget(Exception):
 
 def shrink_points(points, still_fails: Callable[[np.ndarray], bool], *, seconds: float = 10.0,
                   max_evaluations: int = 5000, min_points: int = 1,
-                  stats: ShrinkStats | None = None) -> np.ndarray:
+                  stats: ShrinkStats | None = None,
+                  stop: Callable[[], bool] | None = None) -> np.ndarray:
     """Return a smaller, simpler float64 (k, 2) array on which ``still_fails`` holds.
 
     ``points`` must already fail (it is returned unchanged if nothing smaller
     does).  ``seconds`` and ``max_evaluations`` bound the work; ``min_points``
     is the fewest points a candidate may have.  ``stats`` (a
-    :class:`ShrinkStats`) receives the counts.  Raises ``ValueError`` for
+    :class:`ShrinkStats`) receives the counts.  ``stop()``, polled before each
+    evaluation, ends the shrink early (``stats.stopped``), e.g. on Ctrl-C.  Raises ``ValueError`` for
     points that are not a finite (n, 2) array.
     """
     import predicates
@@ -82,6 +85,9 @@ def shrink_points(points, still_fails: Callable[[np.ndarray], bool], *, seconds:
     deadline = time.monotonic() + seconds
 
     def fails(candidate: np.ndarray) -> bool:
+        if stop is not None and stop():
+            stats.stopped = True
+            raise _Budget
         if stats.evaluations >= max_evaluations or time.monotonic() > deadline:
             stats.exhausted = True
             raise _Budget

@@ -41,7 +41,8 @@ __all__ = [
     "make_ccw", "normalize_output", "InProcessRunner", "ChildRunner", "make_runner", "run_target",
 ]
 
-TARGET_NAMES = ("dc", "incremental", "vectorized", "naive", "scipy", "scipy-qj", "triangle", "mpl")
+TARGET_NAMES = ("dc", "incremental", "vectorized", "naive", "scipy", "scipy-qj", "triangle", "mpl",
+                "shapely", "dylaunator", "cgal")
 TARGET_ERRORS = ("crash", "exception", "timeout", "output")
 
 
@@ -92,7 +93,31 @@ _BUILTIN = {
                       "import matplotlib.tri\n"
                       "triangles = matplotlib.tri.Triangulation(points[:, 0], points[:, 1]).triangles",
                       ("matplotlib.tri",)),
+    # shapely (GEOS) promises no orientation; its polygons give coordinates, mapped back to indices.
+    "shapely": TargetSpec("shapely", False, True,
+                          "import shapely\nfrom verify.adapters import from_shapely\n"
+                          "points, triangles = from_shapely(points, "
+                          "shapely.delaunay_triangles(shapely.multipoints(points)))",
+                          ("shapely",)),
+    # delaunator's flat output is clockwise with y up; from_delaunator makes it counterclockwise.
+    "dylaunator": TargetSpec("dylaunator", True, True,
+                             "from dylaunator import Delaunator\nimport verify\n"
+                             "points, triangles = verify.from_delaunator(points.ravel(), "
+                             "Delaunator(points.ravel()).triangles)",
+                             ("dylaunator",)),
+    "cgal": TargetSpec("cgal", True, True,
+                       "from CGAL.CGAL_Kernel import Point_2\n"
+                       "from CGAL.CGAL_Triangulation_2 import Delaunay_triangulation_2\n"
+                       "from verify.adapters import from_cgal\n"
+                       "dt = Delaunay_triangulation_2()\n"
+                       "for x, y in points.tolist():\n"
+                       "    dt.insert(Point_2(x, y))\n"
+                       "points, triangles = from_cgal(dt, points)",
+                       ("CGAL.CGAL_Triangulation_2",)),
 }
+
+# The extra of circumspect that installs each target's library (for install hints).
+_EXTRA_OF_MODULE = {"matplotlib.tri": "plot", "CGAL.CGAL_Triangulation_2": "targets"}
 
 
 def resolve_target(name: str) -> TargetSpec:
@@ -113,13 +138,16 @@ def resolve_target(name: str) -> TargetSpec:
             except ModuleNotFoundError:
                 found = False
             if not found:
+                extra = _EXTRA_OF_MODULE.get(module, "targets")
                 raise ValueError(f"target {name!r} needs the module {module!r}, which is not installed; "
-                                 f"install it (pip install 'circumspect[targets]') or pick another target")
+                                 f"install it (pip install 'circumspect[{extra}]') or pick another target")
         if name == "vectorized":
             try:
                 call_target("vectorized", np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))
             except ValueError as exc:
-                raise ValueError(f"target 'vectorized' is not available: {exc}") from exc
+                raise ValueError(f"target 'vectorized' is not available yet: triangulate.delaunay() has no "
+                                 f"method='vectorized' in this version ({exc}); use --target dc or "
+                                 f"--target incremental") from None
         return spec
     if ":" not in name:
         raise ValueError(f"unknown target {name!r}; choose one of {', '.join(TARGET_NAMES)} "
@@ -148,6 +176,23 @@ def call_target(name: str, points: np.ndarray):
     if name == "mpl":
         import matplotlib.tri
         return matplotlib.tri.Triangulation(points[:, 0], points[:, 1]).triangles
+    if name == "shapely":
+        import shapely
+        from verify.adapters import from_shapely
+        return from_shapely(points, shapely.delaunay_triangles(shapely.multipoints(points)))[1]
+    if name == "dylaunator":
+        from dylaunator import Delaunator
+        import verify
+        flat = np.ascontiguousarray(points, dtype=np.float64).ravel()
+        return verify.from_delaunator(flat, np.asarray(Delaunator(flat).triangles, dtype=np.int64))[1]
+    if name == "cgal":
+        from CGAL.CGAL_Kernel import Point_2
+        from CGAL.CGAL_Triangulation_2 import Delaunay_triangulation_2
+        from verify.adapters import from_cgal
+        dt = Delaunay_triangulation_2()
+        for x, y in points.tolist():
+            dt.insert(Point_2(x, y))
+        return from_cgal(dt, points)[1]
     module_name, _, function_name = name.partition(":")
     result = getattr(importlib.import_module(module_name), function_name)(points)
     for attribute in ("triangles", "simplices"):
@@ -247,6 +292,8 @@ def _child_main(conn, name: str) -> None:
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.dup2(devnull, 2)
+    # Ctrl-C reaches the whole process group: the campaign decides, the child carries on.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     while True:
         try:
             points = conn.recv()
