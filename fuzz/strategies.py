@@ -32,18 +32,30 @@ Families (``FAMILIES``), each with its knobs (``family_knobs(name)``):
 ``tiny``                  another family scaled by 2^``exponent`` (into the subnormals).
 ``offset``                a unit cloud translated by ``offset`` (1e15: coordinates round to 1/8).
 ``mixed-exponents``       coordinates with random binary exponents in [``emin``, ``emax``].
+``exponent-palette``      each coordinate's magnitude from the exponent palette (``PALETTE``: 0,
+                          subnormals, 2^-1022, the per-degree underflow and overflow boundaries, 1),
+                          later points solved to lie almost exactly on a line or circle through
+                          earlier ones (``ulps`` of jitter).
+
+The exponent palette is also a predicate-argument family (``exponent-palette``):
+each coordinate's magnitude is drawn from ``PALETTE`` (all from one entry, or
+each independently), then one coordinate is solved exactly so that the
+determinant vanishes, rounded, and moved by up to ``ulps`` ulps.  It is the
+family that reaches the float filters' underflow and overflow corners.
 """
 
 from __future__ import annotations
 
 import math
 import numbers
+import sys
+from fractions import Fraction
 
 import numpy as np
 
 __all__ = [
     "FAMILIES", "PREDICATE_FAMILIES", "PREDICATE_ARITY", "family_knobs", "generate", "points",
-    "generate_predicate_args", "predicate_args",
+    "generate_predicate_args", "predicate_args", "PALETTE", "palette_value", "palette_tuple", "solve_degenerate",
 ]
 
 _ULP = 2.0 ** -53  # spacing of doubles in [0.5, 1)
@@ -289,6 +301,179 @@ def _mixed_exponents(src, n, *, emin=-40, emax=40):
     return _finite(sign * np.ldexp(mantissa, exponent))
 
 
+# --------------------------------------------------------------------------- the exponent palette
+
+# Magnitudes at which float filters change behaviour: zero, subnormals, the
+# smallest normal, the underflow boundaries 2**(-1074/d) of degree-d products
+# (orient2d d=2: -540, orient3d d=3: -357, incircle d=4: -270, insphere d=5:
+# -216), 1, and the overflow boundaries 2**(1024/d) of degree 6, 4, 3, 2 and the
+# top of the range.  An integer entry is a binary exponent (drawn within +-2 of it).
+PALETTE = ("zero", "subnormal", -1022, -540, -357, -270, -216, 0, 170, 255, 340, 511, 1000)
+# Significand lengths drawn: short ones make exact ties and exact roots likely.
+_PALETTE_BITS = (0, 1, 2, 3, 4, 8, 20, 52)
+
+
+def palette_value(src, entry) -> float:
+    """A random double of the magnitude named by ``entry`` (an element of ``PALETTE``), random sign."""
+    if entry == "zero":
+        return 0.0
+    sign = -1.0 if src.integers(0, 1) else 1.0
+    bits = _PALETTE_BITS[src.integers(0, len(_PALETTE_BITS) - 1)]
+    if entry == "subnormal":
+        bits = min(bits, 51)
+        significand = (1 << bits) | src.integers(0, (1 << bits) - 1)
+        # an integer below 2**52 times 2**-1074: always subnormal, always exact
+        return sign * math.ldexp(significand << src.integers(0, 51 - bits), -1074)
+    exponent = min(1023, max(-1022, entry + src.integers(-2, 2)))
+    return sign * math.ldexp(1.0 + math.ldexp(src.integers(0, (1 << bits) - 1), -bits), exponent)
+
+
+def _sqrt_fraction(q: Fraction, bits: int = 140) -> Fraction:
+    """sqrt(q) for q >= 0, truncated to a relative error below 2**-bits (exact integer arithmetic)."""
+    n, d = q.numerator, q.denominator
+    nd = n * d
+    k = max(0, (2 * bits - nd.bit_length()) // 2 + 1)
+    return Fraction(math.isqrt(nd << (2 * k)), d << k)
+
+
+def solve_degenerate(predicate: str, coords, index: int, *, other_root: bool = False):
+    """A double for ``coords[index]`` that makes ``predicate``'s determinant (almost) vanish, or None.
+
+    The determinant is a polynomial of degree <= 2 in any one coordinate; its
+    coefficients come from exact evaluations (``predicates.exact``) at 0, 1
+    and -1, its root from exact rational arithmetic, rounded once to the
+    nearest double.  ``other_root`` picks the second root of a quadratic.
+    Returns None when there is no real root or it is not a finite double.
+    """
+    import predicates.exact
+
+    det = getattr(predicates.exact, f"{predicate}_det")
+    values = [float(c) for c in coords]
+
+    def at(x):
+        values[index] = x
+        d, s = det(*values)
+        return Fraction(int(d), 1 << int(s))
+
+    f0, f1, fm = at(0.0), at(1.0), at(-1.0)
+    a, b, c = (f1 + fm) / 2 - f0, (f1 - fm) / 2, f0
+    if a == 0:
+        if b == 0:
+            return None
+        root = -c / b
+    else:
+        disc = b * b - 4 * a * c
+        if disc < 0:
+            return None
+        s = _sqrt_fraction(disc)
+        q = -(b + s) / 2 if b >= 0 else -(b - s) / 2    # no cancellation in either root
+        if q == 0:
+            root = Fraction(0)
+        else:
+            root = c / q if other_root else q / a
+    try:
+        x = float(root)
+    except OverflowError:
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _step_ulps(x: float, steps: int) -> float:
+    direction = math.inf if steps > 0 else -math.inf
+    for _ in range(abs(steps)):
+        x = math.nextafter(x, direction)
+    return x if math.isfinite(x) else math.copysign(sys.float_info.max, x)
+
+
+# The palette entry at which a predicate's own degree-d products underflow.
+_OWN_BOUNDARY = {"orient2d": -540, "orient3d": -357, "incircle": -270, "insphere": -216}
+
+
+def _palette_entries(src, count: int, group: int, predicate: str | None = None) -> list:
+    """``count`` palette entries: one for all, one per ``group`` consecutive values, or each its own.
+
+    When all share one entry, it is half of the time ``predicate``'s own
+    underflow boundary, the corner a filter without an underflow guard gets wrong.
+    """
+    mode = src.integers(0, 2)
+    if mode == 0:
+        if predicate is not None and src.integers(0, 1):
+            return [_OWN_BOUNDARY[predicate]] * count
+        return [PALETTE[src.integers(0, len(PALETTE) - 1)]] * count
+    if mode == 1:
+        per = [PALETTE[src.integers(0, len(PALETTE) - 1)] for _ in range(-(-count // group))]
+        return [per[i // group] for i in range(count)]
+    return [PALETTE[src.integers(0, len(PALETTE) - 1)] for _ in range(count)]
+
+
+def _palette_degenerate(src, predicate: str, coords: list, index: int, ulps: int) -> list:
+    """``coords`` with ``coords[index]`` solved onto the degenerate set, then moved by up to ``ulps`` ulps."""
+    x = solve_degenerate(predicate, coords, index, other_root=bool(src.integers(0, 1)))
+    if x is not None:
+        coords[index] = x
+    coords[index] = _step_ulps(coords[index], src.integers(-ulps, ulps))
+    return coords
+
+
+def palette_tuple(src, predicate: str, *, ulps: int = 2) -> list:
+    """One near-degenerate argument list for ``predicate`` with magnitudes from ``PALETTE``.
+
+    ``src`` is a source of randomness with ``integers(low, high)`` (inclusive):
+    one of this module's, or any object with that method (the conformance
+    corpus generator passes a ``random.Random`` adapter).  The magnitudes are
+    drawn one for all, one per point, or one per coordinate; then a random
+    coordinate is solved (:func:`solve_degenerate`) and moved by up to ``ulps`` ulps.
+    """
+    k, dim = PREDICATE_ARITY[predicate]
+    size = k * dim
+    if predicate in ("orient2d", "orient3d") and not src.integers(0, 3):
+        return _palette_through_origin(src, k, dim)
+    coords = [palette_value(src, e) for e in _palette_entries(src, size, dim, predicate)]
+    return _palette_degenerate(src, predicate, coords, src.integers(0, size - 1), ulps)
+
+
+def _palette_through_origin(src, k: int, dim: int) -> list:
+    """Points on a line or plane through 0 with small odd slopes, palette magnitudes.
+
+    Short significands keep ``slope * x`` exact, so most of these are exactly
+    degenerate although the coordinate differences round: the case in which
+    a stage that drops the tail-times-tail terms reports a non-zero sign.
+    """
+    slopes = [(2 * src.integers(0, 3) + 1) * (1 - 2 * src.integers(0, 1)) * 2.0 ** src.integers(-4, 4)
+              for _ in range(dim - 1)]
+    exponents = [e for e in PALETTE if isinstance(e, int)]
+    centre = exponents[src.integers(0, len(exponents) - 1)]
+    coords = []
+    for _ in range(k):
+        # 40-bit significands (slope * x stays exact), exponents within 60 binades
+        # of a palette entry: far enough apart that the differences round.
+        free = [(1 - 2 * src.integers(0, 1)) * math.ldexp(src.integers(1, (1 << 40) - 1),
+                                                          min(960, max(-1074, centre + src.integers(-60, 60))))
+                for _ in range(dim - 1)]
+        with np.errstate(over="ignore"):
+            last = float(sum(np.float64(m) * x for m, x in zip(slopes, free)))
+        coords += free + [last if math.isfinite(last) else 0.0]
+    return coords
+
+
+def _exponent_palette(src, n, *, ulps=1):
+    entries = _palette_entries(src, 2 * n, 2)
+    pts = []
+    for i in range(n):
+        p = [palette_value(src, entries[2 * i]), palette_value(src, entries[2 * i + 1])]
+        # Two thirds of the later points are put (almost) on the line through two
+        # earlier points or on the circle through three.
+        if i >= 3 and src.integers(0, 2):
+            on_circle = bool(src.integers(0, 1))
+            picks = src.permutation(i)[:3 if on_circle else 2]
+            flat = [c for j in picks.tolist() for c in pts[j]] + p
+            flat = _palette_degenerate(src, "incircle" if on_circle else "orient2d", flat,
+                                       len(flat) - 2 + src.integers(0, 1), ulps)
+            p = flat[-2:]
+        pts.append(p)
+    return np.array(pts, dtype=np.float64)
+
+
 _BUILDERS = {
     "uniform": _uniform,
     "clustered": _clustered,
@@ -305,6 +490,7 @@ _BUILDERS = {
     "tiny": _tiny,
     "offset": _offset,
     "mixed-exponents": _mixed_exponents,
+    "exponent-palette": _exponent_palette,
 }
 
 FAMILIES: tuple[str, ...] = tuple(_BUILDERS)
@@ -330,6 +516,7 @@ _KNOBS = {
     "tiny": {"exponent": (None, _check_optional(_check_int), (-1074, 0)), "base": (None, None, ())},
     "offset": {"offset": (1e15, _check_float, {}), "spread": (1.0, _check_float, {"positive": True})},
     "mixed-exponents": {"emin": (-40, _check_int, (-1000,)), "emax": (40, _check_int, (-1000, 1000))},
+    "exponent-palette": {"ulps": (1, _check_int, (0, 64))},
 }
 
 _MIN_SIZE = {"near-cocircular-centre": 2, "ulp-grid": 3}
@@ -436,7 +623,8 @@ def points(family: str, *, min_size: int = 3, max_size: int = 50, **knobs):
 
 PREDICATE_ARITY = {"orient2d": (3, 2), "incircle": (4, 2), "orient3d": (4, 3), "insphere": (5, 3)}
 PREDICATE_FAMILIES: tuple[str, ...] = (
-    "uniform", "near-degenerate", "ulp-grid", "duplicates", "huge", "tiny", "offset", "mixed-exponents")
+    "uniform", "near-degenerate", "ulp-grid", "duplicates", "huge", "tiny", "offset", "mixed-exponents",
+    "exponent-palette")
 
 # Kettner-style fixed configurations: far points exactly on a line / circle /
 # plane / sphere that passes through (0.5, 0.5[, 0.5]); the last point is then
@@ -519,6 +707,9 @@ def _build_predicate_args(src, predicate, family, count, ulps):
             return np.ldexp(1.0 + src.unit((c, m, d)), e)
 
         tuples = _degenerate_tuples(src, predicate, count, ulps, mixed_base)
+    elif family == "exponent-palette":
+        rows = [palette_tuple(src, predicate, ulps=ulps) for _ in range(count)]
+        tuples = np.array(rows, dtype=np.float64).reshape(count, k, dim)
     else:  # pragma: no cover - validated before
         raise AssertionError(family)
     return np.ascontiguousarray(_finite(tuples).reshape(count, k * dim), dtype=np.float64)

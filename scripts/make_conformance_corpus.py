@@ -39,6 +39,7 @@ from pathlib import Path
 
 import predicates
 import predicates.exact
+from fuzz.strategies import palette_tuple
 
 SEED = "circumspect-conformance-v1"
 CASES_PER_GROUP = 150
@@ -49,7 +50,8 @@ ARITY = {"orient2d": 6, "incircle": 8, "orient3d": 12, "insphere": 15}
 DIM = {"orient2d": 2, "incircle": 2, "orient3d": 3, "insphere": 3}
 NEAR_FAMILY = {"orient2d": "near_collinear", "incircle": "near_cocircular",
                "orient3d": "near_coplanar", "insphere": "near_cospherical"}
-COMMON_FAMILIES = ("ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent")
+COMMON_FAMILIES = ("ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent",
+                   "exponent_palette")
 
 TINY = 2.0 ** -1074          # the smallest subnormal
 U53 = 2.0 ** -53             # the spacing of doubles in [0.5, 1)
@@ -487,7 +489,34 @@ def gen_mixed_exponent(rng, predicate, k):
     return rounded_case(rng, pts, nudge_chance=0.2)
 
 
-GENERATORS = {"ulp_grid": gen_ulp_grid, "exact_degenerate": gen_exact_degenerate,
+# Reproducers from issue 8, kept as the first case of their palette group: an
+# orient3d query near 2**-357 that a filter without an underflow guard gets wrong.
+PALETTE_REPRODUCERS = {
+    "orient3d": ("-0x1.4p-357", "-0x1.cp-359", "0x1.4p-359", "-0x1.1p-357", "-0x1.cp-358", "0x1.4p-359",
+                 "-0x1.4fffffffffffdp-357", "-0x1.4p-357", "0x1.cp-357", "-0x1.4p-357", "-0x1.5p-357",
+                 "0x1.ap-357"),
+}
+
+
+class _RandomSource:
+    """``random.Random`` behind the ``integers(low, high)`` interface of ``fuzz.strategies``."""
+
+    def __init__(self, rng: random.Random):
+        self.rng = rng
+
+    def integers(self, low: int, high: int) -> int:
+        return self.rng.randint(low, high)
+
+
+def gen_exponent_palette(rng, predicate, k):
+    """Each coordinate's magnitude from the exponent palette (``fuzz.strategies.PALETTE``), one
+    coordinate solved onto the degenerate set, rounded and nudged (``fuzz.strategies.palette_tuple``)."""
+    if k == 0 and predicate in PALETTE_REPRODUCERS:
+        return tuple(float.fromhex(h) for h in PALETTE_REPRODUCERS[predicate])
+    return tuple(palette_tuple(_RandomSource(rng), predicate, ulps=2))
+
+
+GENERATORS = {"exponent_palette": gen_exponent_palette, "ulp_grid": gen_ulp_grid, "exact_degenerate": gen_exact_degenerate,
               "subnormal": gen_subnormal, "near_overflow": gen_near_overflow,
               "mixed_exponent": gen_mixed_exponent}
 for _name in NEAR_FAMILY.values():

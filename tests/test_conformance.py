@@ -33,14 +33,10 @@ from circumspect_cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "scripts" / "make_conformance_corpus.py"
-ISSUE_FAMILIES = {
-    "orient2d": {"near_collinear", "ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent"},
-    "incircle": {"near_cocircular", "ulp_grid", "exact_degenerate", "subnormal", "near_overflow",
-                 "mixed_exponent"},
-    "orient3d": {"near_coplanar", "ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent"},
-    "insphere": {"near_cospherical", "ulp_grid", "exact_degenerate", "subnormal", "near_overflow",
-                 "mixed_exponent"},
-}
+_COMMON = {"ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent", "exponent_palette"}
+ISSUE_FAMILIES = {"orient2d": {"near_collinear"} | _COMMON, "incircle": {"near_cocircular"} | _COMMON,
+                  "orient3d": {"near_coplanar"} | _COMMON, "insphere": {"near_cospherical"} | _COMMON}
+PER_PREDICATE = 150 * 7     # cases per predicate in the shipped corpus
 
 
 @pytest.fixture(scope="module")
@@ -233,7 +229,7 @@ def test_cli_default_run_passes_and_prints_the_table():
     assert status == 0
     assert "PASS" in out and "A/B/C/D/exact" in out
     assert sum(1 for line in out.splitlines() if line.startswith(("orient2d ", "incircle ", "orient3d ",
-                                                                   "insphere "))) == 24
+                                                                   "insphere "))) == 28
 
 
 def test_gate_catches_a_broken_vectorized_path(corpus, monkeypatch):
@@ -300,7 +296,7 @@ def test_json_mismatches_are_paste_ready():
     report = json.loads(out)
     assert report["mismatch_count"] == len(report["mismatches"]) > 0
     assert sum(report["mismatch_kinds"].values()) == report["mismatch_count"]
-    assert sum(g["cases"] for g in report["groups"]) == report["cases"] == 900
+    assert sum(g["cases"] for g in report["groups"]) == report["cases"] == PER_PREDICATE
     for m in report["mismatches"][:20]:
         setup, expression = m["call"].split("; ", 1)
         namespace = {}
@@ -337,7 +333,7 @@ def test_mismatch_kinds(impl_module):
         status, out, _ = run_cli("conformance", "--impl", f"{impl_module}:{name}", "--format", "json")
         report = json.loads(out)
         assert status == 1
-        assert report["mismatch_kinds"][kind] == report["cases"] == 900, name
+        assert report["mismatch_kinds"][kind] == report["cases"] == PER_PREDICATE, name
         assert {m["predicate"] for m in report["mismatches"]} == {predicate}
 
 
@@ -407,4 +403,4 @@ def test_small_handmade_corpus_reports_exact_counts():
     shuffled = cases[:]
     rng.shuffle(shuffled)
     assert check_callable(shuffled, predicates.naive.orient2d, name="n:orient2d").mismatch_counts() == \
-        {"wrong_sign": 1, "non_finite": 0, "bad_return": 0, "exception": 0}
+        dict.fromkeys(conformance.MISMATCH_KINDS, 0) | {"wrong_sign": 1}
