@@ -32,7 +32,7 @@ import sys
 from . import exact as _exact
 from ._validate import check_scalars
 from .bounds import (
-    INCIRCLE_A_LIFTS, INSPHERE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
+    INCIRCLE_A_LIFTS_HALF, INSPHERE_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, ORIENT2D_C, ORIENT2D_RANGE,
     ORIENT3D_A, RESULT_ERRBOUND, UNDERFLOW_GUARD,
 )
 from .expansion import expansion_sum, two_diff, two_product, two_two_diff
@@ -47,8 +47,11 @@ STAGES = ("A", "B", "C", "D", "exact")
 # itself is not counted on the scalar fast path (a counter there would cost a
 # measurable share of its time); the *_stage functions count it.
 _COUNTS = {name: dict.fromkeys(STAGES, 0) for name in ("orient2d", "incircle", "orient3d", "insphere")}
+_FLOAT = float
+
+
 class _Missing:
-    """Default for absent arguments: arithmetic on it fails, sending the call to validation."""
+    """Default for absent arguments: not a float, so the call goes to validation."""
 
     __slots__ = ()
 
@@ -122,32 +125,9 @@ def _ldexp(mantissa: float, exponent: int) -> float:
 
 
 def _exact_stage(name, values):
-    det = getattr(_exact, f"{name}_det")(*values)
+    """The exact determinant (``predicates.exact``'s evaluation), for every finite double."""
     _COUNTS[name]["exact"] += 1
-    return _float_of(det), "exact"
-
-
-def _integer_stage(name, values):
-    """The exact determinant on Python integers (every finite double, no range limit).
-
-    Each double is ``n / 2**k``; scaling all coordinates to the common
-    denominator is exact, and the determinant is homogeneous, so the sign is
-    that of the integer result.  CPython's integers are C code: for the
-    degree-3 to degree-5 predicates this costs a few microseconds, where the
-    float expansion stages B-D cost 30-300 us in Python (see ``staged``).
-    """
-    form, dim = _exact.DIFFERENCE_FORMS[name]
-    ratios = [v.as_integer_ratio() for v in values]
-    shifts = [d.bit_length() for _, d in ratios]
-    top = max(shifts)
-    ints = [n << (top - k) for (n, _), k in zip(ratios, shifts)]
-    base = ints[-dim:]
-    diffs = [x - base[i % dim] for i, x in enumerate(ints[:-dim])]
-    _COUNTS[name]["exact"] += 1
-    return _float_of((form(*diffs), _DEGREE[name] * (top - 1))), "exact"
-
-
-_DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
+    return _float_of(_exact.exact_det(name, values)), "exact"
 
 
 # --------------------------------------------------------------------------- orient2d
@@ -155,19 +135,23 @@ _DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
 def orient2d(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy=_MISSING, *extra):
     """Orientation of the triangle (a, b, c): positive iff counterclockwise.
 
-    Returns a float approximating twice the signed area, with the exact sign,
-    zero exactly when a, b, c are collinear.  Raises ``ValueError`` on a wrong
-    argument count, a non-numeric value, NaN or infinity.
+    Returns a Python float approximating twice the signed area, with the
+    exact sign, zero exactly when a, b, c are collinear.  Coordinates follow
+    the input rule of ``predicates._validate`` (numpy scalars, integers and
+    Fractions are used exactly or refused).  Raises ``ValueError`` on a wrong
+    argument count, a refused value, NaN or infinity.
     """
-    try:
+    # The float filter runs on Python floats only: any other type would compute in
+    # its own arithmetic (float32, wrapping int32, rounded big ints); those go
+    # through validation first.
+    if ax.__class__ is ay.__class__ is bx.__class__ is by.__class__ is cx.__class__ is cy.__class__ is _FLOAT \
+            and not extra:
         detleft = (ax - cx) * (by - cy)
         detright = (ay - cy) * (bx - cx)
         det = detleft - detright
         # stage A on squares (see bounds.ORIENT2D_A_SQUARED_4): NaN and inf fail it
-        if det * det > ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright) and not extra:
+        if det * det > ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright):
             return det
-    except TypeError:
-        pass
     return _orient2d_slow(_given((ax, ay, bx, by, cx, cy) + extra))[0]
 
 
@@ -242,11 +226,12 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
     """In-circle test: positive iff d lies inside the circle through a, b, c
     (taken counterclockwise), negative iff outside, zero iff on it.
 
-    Returns a float approximating the determinant with the exact sign.
-    Raises ``ValueError`` on a wrong argument count, a non-numeric value, NaN
-    or infinity.
+    Returns a Python float approximating the determinant with the exact sign.
+    Coordinates follow the input rule of ``predicates._validate``.  Raises
+    ``ValueError`` on a wrong argument count, a refused value, NaN or infinity.
     """
-    try:
+    if ax.__class__ is ay.__class__ is bx.__class__ is by.__class__ is cx.__class__ is cy.__class__ \
+            is dx.__class__ is dy.__class__ is _FLOAT and not extra:
         adx = ax - dx
         bdx = bx - dx
         cdx = cx - dx
@@ -258,14 +243,14 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
         clift = cdx * cdx + cdy * cdy
         det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
                + clift * (adx * bdy - bdx * ady))
-        # permanent bounded by products of lifts (AM-GM, bounds.INCIRCLE_A_LIFTS);
-        # the underflow cofactors are bounded by the lifts the same way
-        errbound = (INCIRCLE_A_LIFTS * (alift * blift + blift * clift + clift * alift)
+        # permanent bounded by products of lifts (AM-GM), doubled so that it overflows
+        # whenever det can (bounds.INCIRCLE_A_LIFTS_HALF); the underflow cofactors are
+        # bounded by the lifts the same way
+        lifts = alift * (blift + clift) + blift * clift
+        errbound = (INCIRCLE_A_LIFTS_HALF * (lifts + lifts)
                     + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
-        if (det > errbound or -det > errbound) and not extra:
+        if det > errbound or -det > errbound:
             return det
-    except TypeError:
-        pass
     return _incircle_slow(_given((ax, ay, bx, by, cx, cy, dx, dy) + extra))[0]
 
 
@@ -289,7 +274,8 @@ def _incircle_filter(values):
     clift = cdx * cdx + cdy * cdy
     det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
            + clift * (adx * bdy - bdx * ady))
-    errbound = (INCIRCLE_A_LIFTS * (alift * blift + blift * clift + clift * alift)
+    lifts = alift * (blift + clift) + blift * clift
+    errbound = (INCIRCLE_A_LIFTS_HALF * (lifts + lifts)
                 + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
     if det > errbound or -det > errbound:
         return det, "A"
@@ -297,7 +283,7 @@ def _incircle_filter(values):
 
 
 def _incircle_slow(args):
-    return _integer_stage("incircle", check_scalars("incircle", args))
+    return _exact_stage("incircle", check_scalars("incircle", args))
 
 
 # --------------------------------------------------------------------------- orient3d
@@ -323,24 +309,24 @@ def orient3d_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz):
     return det, errbound
 
 
-def orient3d(*args):
+def orient3d(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz=_MISSING,
+             cx=_MISSING, cy=_MISSING, cz=_MISSING, dx=_MISSING, dy=_MISSING, dz=_MISSING, *extra):
     """Orientation of d against the plane through a, b, c: positive iff d lies
     below it, a, b, c appearing counterclockwise seen from above; zero iff the
     four points are coplanar.
 
-    Twelve coordinates (ax, ay, az, ..., dx, dy, dz).  Returns a float
-    approximating six times the signed volume, with the exact sign.  Raises
-    ``ValueError`` on a wrong argument count, a non-numeric value, NaN or
-    infinity.
+    Twelve coordinates (ax, ay, az, ..., dx, dy, dz), following the input
+    rule of ``predicates._validate``.  Returns a Python float approximating
+    six times the signed volume, with the exact sign.  Raises ``ValueError``
+    on a wrong argument count, a refused value, NaN or infinity.
     """
-    if len(args) == 12:
-        try:
-            det, errbound = orient3d_terms(*args)
-            if det > errbound or -det > errbound:
-                return det
-        except TypeError:
-            pass
-    return _orient3d_slow(args)[0]
+    if ax.__class__ is ay.__class__ is az.__class__ is bx.__class__ is by.__class__ is bz.__class__ \
+            is cx.__class__ is cy.__class__ is cz.__class__ is dx.__class__ is dy.__class__ \
+            is dz.__class__ is _FLOAT and not extra:
+        det, errbound = orient3d_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz)
+        if det > errbound or -det > errbound:
+            return det
+    return _orient3d_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra))[0]
 
 
 def orient3d_stage(*args):
@@ -354,7 +340,7 @@ def orient3d_stage(*args):
 
 
 def _orient3d_slow(args):
-    return _integer_stage("orient3d", check_scalars("orient3d", args))
+    return _exact_stage("orient3d", check_scalars("orient3d", args))
 
 
 # --------------------------------------------------------------------------- insphere
@@ -413,22 +399,24 @@ def _insphere_filter(values):
     return det, None, permanent
 
 
-def insphere(*args):
+def insphere(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz=_MISSING,
+             cx=_MISSING, cy=_MISSING, cz=_MISSING, dx=_MISSING, dy=_MISSING, dz=_MISSING,
+             ex=_MISSING, ey=_MISSING, ez=_MISSING, *extra):
     """In-sphere test: positive iff e lies inside the sphere through a, b, c, d
     when orient3d(a, b, c, d) > 0; zero iff the five points are cospherical.
 
-    Fifteen coordinates (ax, ay, az, ..., ex, ey, ez).  Returns a float
-    approximating the determinant with the exact sign.  Raises ``ValueError`` on
-    a wrong argument count, a non-numeric value, NaN or infinity.
+    Fifteen coordinates (ax, ay, az, ..., ex, ey, ez), following the input
+    rule of ``predicates._validate``.  Returns a Python float approximating the
+    determinant with the exact sign.  Raises ``ValueError`` on a wrong
+    argument count, a refused value, NaN or infinity.
     """
-    if len(args) == 15:
-        try:
-            det, stage, _ = _insphere_filter(args)
-            if stage:
-                return det
-        except TypeError:
-            pass
-    return _insphere_slow(args)[0]
+    if ax.__class__ is ay.__class__ is az.__class__ is bx.__class__ is by.__class__ is bz.__class__ \
+            is cx.__class__ is cy.__class__ is cz.__class__ is dx.__class__ is dy.__class__ \
+            is dz.__class__ is ex.__class__ is ey.__class__ is ez.__class__ is _FLOAT and not extra:
+        det, errbound, _ = insphere_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez)
+        if det > errbound or -det > errbound:
+            return det
+    return _insphere_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez) + extra))[0]
 
 
 def insphere_stage(*args):
@@ -442,4 +430,4 @@ def insphere_stage(*args):
 
 
 def _insphere_slow(args):
-    return _integer_stage("insphere", check_scalars("insphere", args))
+    return _exact_stage("insphere", check_scalars("insphere", args))

@@ -63,6 +63,12 @@ ORIENT2D_A_SQUARED_4 = 4.0 * ORIENT2D_A * ORIENT2D_A * (1.0 + 8.0 * _E)
 # The (1 + 16 eps) factor covers the roundings of the lifts and of that sum,
 # which the paper's constant budgets for the permanent it computes instead.
 INCIRCLE_A_LIFTS = (10.0 + 96.0 * _E) * _E * (1.0 + 16.0 * _E)
+# The scalar filter evaluates the sum of lift products as L = a(b + c) + bc (the
+# same three roundings on every path as ab + bc + ca) and compares det against
+# INCIRCLE_A_LIFTS_HALF * (L + L): the same value, but L + L overflows as soon as
+# L > MAX / 2, which is what makes the filter defer whenever det is infinite
+# (see "Non-finite intermediates" below).  Halving and doubling are exact.
+INCIRCLE_A_LIFTS_HALF = INCIRCLE_A_LIFTS / 2.0
 
 ORIENT3D_A = (7.0 + 56.0 * _E) * _E
 ORIENT3D_B = (3.0 + 28.0 * _E) * _E
@@ -75,6 +81,48 @@ INCIRCLE_C = (44.0 + 576.0 * _E) * _E * _E
 INSPHERE_A = (16.0 + 224.0 * _E) * _E
 INSPHERE_B = (5.0 + 72.0 * _E) * _E
 INSPHERE_C = (71.0 + 1408.0 * _E) * _E * _E
+
+# --- Non-finite intermediates: every filter defers ---------------------------
+# Every filter accepts only through comparisons of the form ``det > bound`` or
+# ``-det > bound`` (orient2d: ``det*det > bound``), never through a negation such
+# as ``not (abs(det) <= bound)``.  An IEEE comparison with a NaN operand is
+# False, and ``x > +inf`` is False for every x, so a filter decides only when its
+# bound is finite.  What remains to show, predicate by predicate, is that an
+# infinite or NaN intermediate always makes the bound +inf or NaN (or makes det
+# NaN).  Two facts carry the argument:
+#   (i)  inf and NaN never disappear: inf op finite is +-inf, inf - inf, 0 * inf
+#        and anything with NaN are NaN; no filter divides or takes a minimum.
+#   (ii) rounding to nearest is monotone and symmetric, so for computed values
+#        |fl(x +- y)| <= fl(X + Y) and |fl(x * y)| <= fl(X * Y) whenever |x| <= X
+#        and |y| <= Y; a "permanent" evaluated with the same association as det
+#        on the absolute values of the same products dominates |det| at every
+#        step, inf included.
+# orient3d, insphere (scalar, staged and vectorized share orient3d_terms and
+#   insphere_terms): the permanent mirrors det term by term, so by (ii) det = +-inf
+#   forces permanent = +inf and bound = A * inf + guard = +inf (or NaN); an
+#   infinite or NaN input, difference or product is inf/NaN in det by (i), and
+#   det = NaN fails both comparisons.
+# incircle: the bound uses products of lifts, not a mirrored permanent.  A lift is
+#   a sum of squares, so an infinite difference makes its lift +inf and the
+#   bound +inf, or NaN through 0 * inf (one lift underflowed to 0 while another
+#   overflowed: the mixed-scale case).  With finite lifts a, b, c, each term
+#   satisfies |fl(a * minor_a)| <= (1 + 6 eps) a (b + c) / 2 (AM-GM on the
+#   rounded differences, plus the roundings), so the sum of |terms| is at most
+#   (1 + 9 eps) L for the computed L = fl(a(b + c) + bc).  det = +-inf needs a term
+#   or a partial sum of at least MAX = 2**1024 (1 - 2**-53), hence L > MAX / 2,
+#   hence fl(L + L) = +inf and the bound is +inf: the doubling is what closes the
+#   gap between "L is finite" and "det is finite".
+# orient2d (squared form det*det > K * (l*l + r*r), l and r the two products):
+#   det = fl(l - r) = +-inf needs max(|l|, |r|) >= MAX / 2, whose square is +inf,
+#   so the right side is +inf (or NaN when l or r is itself infinite); an
+#   infinite input makes l or r inf or NaN.  The one intermediate that may
+#   overflow while the filter decides is det*det itself (|det| >= 2**512 with
+#   l*l + r*r finite): the comparison is then inf > finite, which is the correct
+#   verdict, because the real det**2 exceeds MAX and so exceeds the finite bound;
+#   Shewchuk's bound on the error of det holds since l, r and det are finite and
+#   far from underflow.
+# The exact stages behind the filters see only validated finite inputs
+# (predicates._validate) and compute on integers, where nothing overflows.
 
 # --- Range guards -----------------------------------------------------------
 # Shewchuk's analysis assumes no operation overflows or underflows.  Overflow

@@ -1,8 +1,8 @@
 """Exact predicates computed with gmpy2 integers alone, returning -1, 0 or 1.
 
-Each double is converted exactly: ``x.as_integer_ratio()`` gives ``n / 2**k``;
-all coordinates of one call are brought to the common denominator ``2**K`` (an
-exact shift), and the determinant is evaluated on those integers.  The
+Each double is converted exactly: all coordinates of one call are brought to a
+common denominator ``2**K`` (a power-of-two scaling, which is exact; see
+:func:`scaled_integers`), and the determinant is evaluated on those integers.  The
 determinants are homogeneous in the coordinate differences, so the common
 positive scale never changes the sign.  No rounding happens anywhere, so these
 functions are exact for every finite double, including subnormals and values
@@ -14,22 +14,56 @@ Signatures and sign conventions are those of the adaptive predicates
 
 from __future__ import annotations
 
+from math import frexp as _frexp
+
 import gmpy2
 
 from ._validate import check_scalars
 
-__all__ = ["orient2d", "incircle", "orient3d", "insphere",
+__all__ = ["orient2d", "incircle", "orient3d", "insphere", "exact_det", "scaled_integers",
            "orient2d_det", "incircle_det", "orient3d_det", "insphere_det", "to_fraction_pair"]
 
 _mpz = gmpy2.mpz
 
 
 def scaled_integers(values) -> tuple[list, int]:
-    """Return ``(ints, K)`` with ``values[i] == ints[i] / 2**K`` exactly (gmpy2 mpz)."""
+    """Return ``(ints, K)``, Python ints with ``values[i] == ints[i] / 2**K`` exactly, ``K >= 0``.
+
+    ``values``: finite floats.  With ``e`` the smallest binary exponent of a
+    nonzero value (``|v| = m * 2**e``, ``0.5 <= m < 1``), every ``v * 2**(53 - e)``
+    is an integer; when that scale and the scaled values stay finite, one
+    float multiplication per value (exact: a power-of-two scaling) and
+    ``int()`` give the integers.  Otherwise (exponents spread over more than
+    about 970 binaries, or subnormal inputs) ``as_integer_ratio`` does it.
+    """
+    magnitudes = [abs(v) for v in values if v]
+    if not magnitudes:
+        return [0] * len(values), 0
+    low = _frexp(min(magnitudes))[1]
+    high = _frexp(max(magnitudes))[1]
+    k = 53 - low if low < 53 else 0
+    if k <= 1023 and k + high <= 1023:      # the scale and every scaled value are finite
+        scale = 2.0 ** k
+        return [int(v * scale) for v in values], k
     ratios = [v.as_integer_ratio() for v in values]
     shifts = [d.bit_length() - 1 for _, d in ratios]
     top = max(shifts)
-    return [_mpz(n) << (top - k) for (n, _), k in zip(ratios, shifts)], top
+    return [n << (top - s) for (n, _), s in zip(ratios, shifts)], top
+
+
+def exact_det(name: str, values) -> tuple:
+    """``(D, s)`` with the determinant of predicate ``name`` exactly ``D / 2**s``.
+
+    ``values``: the validated coordinates (finite floats).  Integer arithmetic
+    on the scaled coordinates' differences to the last point; ``D`` is a
+    gmpy2 ``mpz``.  The one exact evaluation behind ``predicates.exact`` and
+    the adaptive predicates' fallback.
+    """
+    form, dim = DIFFERENCE_FORMS[name]
+    ints, k = scaled_integers(values)
+    base = ints[-dim:]
+    diffs = [_mpz(x - base[i % dim]) for i, x in enumerate(ints[:-dim])]
+    return form(*diffs), _DEGREE[name] * k
 
 
 def _sign(x) -> int:
@@ -78,51 +112,29 @@ DIFFERENCE_FORMS = {"orient2d": (_orient2d_d, 2), "incircle": (_incircle_d, 2),
                     "orient3d": (_orient3d_d, 3), "insphere": (_insphere_d, 3)}
 
 
-def _from_points(name):
-    form, dim = DIFFERENCE_FORMS[name]
-
-    def formula(*coords):
-        base = coords[-dim:]
-        return form(*[c - base[i % dim] for i, c in enumerate(coords[:-dim])])
-    formula.__name__ = f"_{name}"
-    return formula
-
-
-_orient2d = _from_points("orient2d")
-_incircle = _from_points("incircle")
-_orient3d = _from_points("orient3d")
-_insphere = _from_points("insphere")
-
-
 # Degrees of the determinants in the coordinates: the value computed on the
 # scaled integers equals the true determinant times 2**(degree * K).
 _DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
 
 
-def _exact_det(name, formula, args):
-    values = check_scalars(name, args)
-    ints, top = scaled_integers(values)
-    return formula(*ints), _DEGREE[name] * top
-
-
 def orient2d_det(*args):
     """Return ``(D, s)``: the orient2d determinant is exactly ``D / 2**s`` (mpz D)."""
-    return _exact_det("orient2d", _orient2d, args)
+    return exact_det("orient2d", check_scalars("orient2d", args))
 
 
 def orient3d_det(*args):
     """Return ``(D, s)``: the orient3d determinant is exactly ``D / 2**s`` (mpz D)."""
-    return _exact_det("orient3d", _orient3d, args)
+    return exact_det("orient3d", check_scalars("orient3d", args))
 
 
 def incircle_det(*args):
     """Return ``(D, s)``: the incircle determinant is exactly ``D / 2**s`` (mpz D)."""
-    return _exact_det("incircle", _incircle, args)
+    return exact_det("incircle", check_scalars("incircle", args))
 
 
 def insphere_det(*args):
     """Return ``(D, s)``: the insphere determinant is exactly ``D / 2**s`` (mpz D)."""
-    return _exact_det("insphere", _insphere, args)
+    return exact_det("insphere", check_scalars("insphere", args))
 
 
 def to_fraction_pair(det_and_shift) -> tuple[int, int]:

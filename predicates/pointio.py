@@ -38,6 +38,8 @@ import re
 
 import numpy as np
 
+from ._validate import exact_float64
+
 __all__ = ["read_points", "read_triangles", "write_points", "write_triangles",
            "POINT_SUFFIXES", "TRIANGLE_SUFFIXES"]
 
@@ -58,11 +60,32 @@ def _suffix(path, allowed, what) -> str:
 _HEX = re.compile(r"[+-]?0[xX]")
 
 
+_INTEGER = re.compile(r"[+-]?\d+")
+
+
+class _Inexact(ValueError):
+    """A well-formed number that no double equals (never mistaken for a header)."""
+
+
 def _parse_number(token: str) -> float:
     """float() for decimal, float.fromhex for 0x-prefixed tokens (only those: a bare
-    "a" or "e" is hexadecimal to fromhex, and would turn a header into numbers)."""
+    "a" or "e" is hexadecimal to fromhex, and would turn a header into numbers).
+
+    A decimal with a fraction or an exponent means the nearest double (the
+    universal convention of decimal text); a plain integer token is an exact
+    integer, so one that no double equals is refused rather than rounded.
+    """
     if _HEX.match(token):
         return float.fromhex(token)
+    if _INTEGER.fullmatch(token):
+        n = int(token)
+        try:
+            x = float(n)
+        except OverflowError:
+            raise _Inexact(f"integer {token[:20]}... is beyond the double range") from None
+        if x != n:
+            raise _Inexact(f"integer {token} is not exactly representable as a double")
+        return x
     return float(token)
 
 
@@ -139,25 +162,24 @@ def _load_binary(path, suffix, key):
 
 def _as_points_array(path, arr):
     arr = np.asarray(arr)
-    if arr.dtype.kind not in "fiu":
+    if arr.dtype.kind not in "fiuO":
         raise ValueError(f"{path}: points must be real numbers, got dtype {arr.dtype}")
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ValueError(f"{path}: points must have shape (n, 2), got {arr.shape}")
-    out = np.ascontiguousarray(arr, dtype=np.float64)
-    if arr.dtype.kind in "iu":
-        same = out == arr
-        if not same.all():
-            row = int(np.argwhere(~same)[0][0])
-            raise ValueError(f"{path}: row {row}: {arr[row].tolist()} is not exactly representable in float64")
-    return out
+    # the input rule of predicates._validate: exact or refused, never rounded
+    out = exact_float64(arr, lambda row, why: f"{path}: row {row}: {why}")
+    return np.ascontiguousarray(out)
 
 
 def _json_number(path, where, value, kind):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{path}: {where}: expected a number, got {json.dumps(value)[:40]}")
     if kind is float:
-        x = float(value)
-        if isinstance(value, int) and math.isfinite(x) and x != value:
+        try:
+            x = float(value)
+        except OverflowError:
+            raise ValueError(f"{path}: {where}: integer {str(value)[:20]}... is beyond the double range") from None
+        if isinstance(value, int) and x != value:
             raise ValueError(f"{path}: {where}: {value} is not exactly representable in float64")
         return x
     if isinstance(value, float):
@@ -211,6 +233,8 @@ def _read_text_rows(path, width, kind, what):
     for number, tokens in _data_lines(path):
         try:
             values = [_parse_number(t) for t in tokens] if kind is float else [_parse_index(t) for t in tokens]
+        except _Inexact as exc:
+            raise ValueError(f"{path}: line {number}: {exc}") from None
         except ValueError:
             if first:                       # a header line such as "x,y"
                 first = False
@@ -260,6 +284,8 @@ def _read_node(path):
         try:
             label = int(tokens[0])
             x, y = _parse_number(tokens[1]), _parse_number(tokens[2])
+        except _Inexact as exc:
+            raise ValueError(f"{path}: line {number}: {exc}") from None
         except ValueError:
             raise ValueError(f"{path}: line {number}: not a vertex line: {' '.join(tokens)[:60]!r}") from None
         if first_index is None:

@@ -12,7 +12,7 @@ import triangulate
 from triangulate_helpers import (brute_force_delaunay, check_triangulation, coordinate_triangles, hull_runs,
                                  integer_grid, pythagorean_circle, rotated_grid, rounded_circle, ulp_cluster)
 
-METHODS = ["dc", "incremental"]
+METHODS = ["dc", "incremental", "vectorized"]
 
 
 def shuffled_equal(points, seed=0, method="dc", other="incremental"):
@@ -220,8 +220,8 @@ def test_bad_input_is_a_clear_value_error(bad, match):
 
 
 def test_bad_method():
-    with pytest.raises(ValueError, match="method must be one of 'dc', 'incremental'"):
-        triangulate.delaunay([[0, 0], [1, 0], [0, 1]], method="vectorized")
+    with pytest.raises(ValueError, match="method must be one of 'dc', 'incremental', 'vectorized'"):
+        triangulate.delaunay([[0, 0], [1, 0], [0, 1]], method="gpu")
 
 
 def test_input_array_is_not_modified_or_frozen():

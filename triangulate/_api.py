@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import dc, incremental
+from . import dc, incremental, vectorized
 from ._common import Triangulation, all_collinear, canonical_triangles, degenerate_result, prepare, \
     rotate_hull
 
-METHODS = ("dc", "incremental")
+METHODS = ("dc", "incremental", "vectorized")
 
 
 def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
@@ -17,9 +17,10 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
     ``points``: array-like of shape (n, 2) of finite reals (every finite double is
     valid, subnormal and near-overflow values included).
     ``method``: ``"dc"`` (Guibas-Stolfi divide and conquer on a quad-edge
-    structure, alternating cuts) or ``"incremental"`` (randomized insertion with
-    flips).  Both return the same triangulation.
-    ``seed``: only changes the incremental method's insertion order, never the result.
+    structure, alternating cuts), ``"incremental"`` (randomized insertion with
+    flips) or ``"vectorized"`` (parallel insertion and flipping in rounds over
+    numpy arrays).  All return the same triangulation.
+    ``seed``: only changes the incremental and vectorized methods' insertion order, never the result.
 
     Every decision is an exact predicate sign.  Cocircular ties are broken by a
     symbolic perturbation that depends only on the coordinates (the point of
@@ -42,9 +43,14 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
         frame_keys = _quarter_turn_ranks(prep.xs, prep.ys)
         mesh, hull_edge = dc.build(prep.xs, prep.ys, frame_keys)
         ranked, hull = dc.extract(mesh, hull_edge)
-    else:
+    elif method == "incremental":
         vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
         ranked, hull = incremental.extract(vert, twin, inf)
+    else:
+        ranked_points = np.column_stack([np.asarray(prep.xs, dtype=np.float64),
+                                         np.asarray(prep.ys, dtype=np.float64)])
+        verts, twins, _ = vectorized.build(ranked_points, seed=seed)
+        ranked, hull = vectorized.extract(verts, twins)
     triangles = canonical_triangles(ranked, prep.original)
     hull = prep.original[np.asarray(rotate_hull(hull), dtype=np.int64)]
     return Triangulation(prep.points, triangles, hull, prep.duplicates, method)

@@ -328,16 +328,18 @@ def _check_orientation(ctx, sink, stats):
     want, other = ("counterclockwise", "clockwise") if expected > 0 else ("clockwise",
                                                                           "counterclockwise")
     agree = pos if expected > 0 else neg
-    sink.many("orientation", np.flatnonzero(signs == 0), lambda t: (
-        f"triangle {t} {tuple(ctx.tri(t))} has zero area: its vertices are collinear",
-        {"triangles": [int(t)]}, orient2d_certificate(ctx.P, ctx.tri(t))))
     why = {"ccw": "orientation='ccw' was asked for",
            "cw": "orientation='cw' was asked for",
            "auto": f"{agree} of {ctx.m} triangles are {want} and orientation='auto' never "
                    f"accepts mixed orientation"}[ctx.orientation]
-    sink.many("orientation", np.flatnonzero(signs == -expected), lambda t: (
-        f"triangle {t} {tuple(ctx.tri(t))} is {other}, but {why}",
-        {"triangles": [int(t)]}, orient2d_certificate(ctx.P, ctx.tri(t))))
+
+    def oriented_wrong(t, batch_sign):
+        cert = _confirmed(orient2d_certificate(ctx.P, ctx.tri(t)), batch_sign, f"triangle {t}")
+        shape = ("has zero area: its vertices are collinear" if cert["sign"] == 0 else
+                 f"is {'counterclockwise' if cert['sign'] > 0 else 'clockwise'}, but {why}")
+        return f"triangle {t} {tuple(ctx.tri(t))} {shape}", {"triangles": [int(t)]}, cert
+    sink.many("orientation", np.flatnonzero(signs == 0), lambda t: oriented_wrong(t, 0))
+    sink.many("orientation", np.flatnonzero(signs == -expected), lambda t: oriented_wrong(t, -expected))
     if expected < 0:
         # From here on every triangle is handled counterclockwise.
         ctx.T = np.ascontiguousarray(ctx.T[:, [0, 2, 1]])
@@ -900,6 +902,18 @@ def _check_euler(ctx, sink, stats):
 
 # --------------------------------------------------------------------------- delaunay
 
+def _confirmed(cert: dict, batch_sign: int, where: str) -> dict:
+    """Return ``cert`` after checking that its exact sign (predicates.exact, gmpy2) is the
+    batch sign the verdict rests on; a disagreement is a bug in the predicates, and
+    raising beats reporting a verdict that its own certificate refutes."""
+    if cert["sign"] != batch_sign:
+        raise RuntimeError(
+            f"verify.check(): internal inconsistency at {where}: the batch {cert['predicate']} "
+            f"sign was {batch_sign} but the exact certificate says {cert['sign']}; "
+            f"please report this as a bug in circumspect's predicates")
+    return cert
+
+
 def _check_delaunay(ctx, sink, stats):
     half, P = ctx.half, ctx.P
     u, v, a, b = half.lo, half.hi, half.a, half.b
@@ -922,17 +936,16 @@ def _check_delaunay(ctx, sink, stats):
         ui, vi, ai, bi = int(u[i]), int(v[i]), int(a[i]), int(b[i])
         # The triangle with third vertex a, then the one with b.
         t1, t2 = sorted(owners[(ui, vi)], key=lambda t: bi in ctx.T[t])
-        cert = incircle_certificate(P, [ui, vi, ai, bi])
+        cert = _confirmed(incircle_certificate(P, [ui, vi, ai, bi]), 0 if tie else 1,
+                          f"edge ({ui}, {vi})")
         cert["triangles"] = {t1: ctx.tri(t1), t2: ctx.tri(t2)}
         cert["edge"] = [ui, vi]
-        if tie:
-            msg = (f"edge ({ui}, {vi}) between triangles {t1} and {t2} is a cocircular tie: point "
-                   f"{bi} lies exactly on the circumcircle of triangle {t1} ({ui}, {vi}, {ai}) "
-                   f"(strict=True rejects ties)")
-        else:
-            msg = (f"edge ({ui}, {vi}) between triangles {t1} and {t2} is not locally Delaunay: "
-                   f"point {bi} lies strictly inside the circumcircle of triangle {t1} "
-                   f"({ui}, {vi}, {ai})")
+        # the wording comes from the certificate's exact sign, so the two cannot disagree
+        where = {1: "strictly inside", 0: "exactly on", -1: "strictly outside"}[cert["sign"]]
+        verdict = "is a cocircular tie" if cert["sign"] == 0 else "is not locally Delaunay"
+        msg = (f"edge ({ui}, {vi}) between triangles {t1} and {t2} {verdict}: point {bi} lies "
+               f"{where} the circumcircle of triangle {t1} ({ui}, {vi}, {ai})"
+               + (" (strict=True rejects ties)" if cert["sign"] == 0 else ""))
         return msg, {"triangles": [t1, t2], "points": [ui, vi, ai, bi]}, cert
     sink.many("delaunay", violations, lambda i: failure(i, False))
     if ctx.strict:

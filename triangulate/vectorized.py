@@ -1,0 +1,512 @@
+"""A vectorized exact Delaunay triangulator: parallel insertion and flipping in
+rounds over whole numpy arrays, in the manner of GPU algorithms (gDel2D, Qi, Cao
+and Tan 2013), with every geometric decision an exact sign from
+``predicates.orient2d_signs`` / ``predicates.incircle_signs``.
+
+Points are the distinct points in lexicographic rank order (``_common``).
+
+1. **Hull first, exactly.**  The strict convex hull (corners only) is found by
+   pruning the lexicographically sorted chain in parallel: every point that does
+   not make a strict left turn with its current chain neighbours is no corner and
+   is dropped, until the lower and upper chains are strictly convex (Andrew's
+   criterion, applied to all points of a pass at once; a sequential monotone
+   chain finishes if pruning cascades).  Knowing the hull, the triangulation never
+   needs a vertex outside the input: no bounding triangle, no coordinates made
+   up, and hull edges are simply half-edges without a twin.  Points on a hull
+   edge but not corners are inserted later by splitting that boundary edge.
+2. **Start.**  The hull polygon is cut into ears, level by level (every other
+   corner cut off), so the dual tree has logarithmic depth; every other point is
+   located in it by a descent through that tree.
+3. **Rounds.**  Every triangle that contains uninserted points picks one.  A
+   point strictly inside splits its triangle in three; a point on an edge splits
+   the two triangles of that edge in four (one in two on the hull).  Claims that
+   touch the same triangle are resolved by priority (the highest wins, so every
+   round inserts at least one point).  Uninserted points of a split triangle move
+   to the child containing them (closed triangles; two or three orientations).
+4. **Flips.**  Edges whose triangles changed are tested with the symbolically
+   perturbed InCircle (``_common.incircle_sign``, here in batch: an exact zero is
+   decided by the orient2d cofactor of the highest-ranked point).  Illegal edges
+   are flipped in conflict-free sets (an edge flips when it has the highest
+   priority among the illegal edges of both its triangles) until none is left;
+   the points of a flipped pair are relocated by one orientation against the new
+   diagonal.  Each round therefore ends with the Delaunay triangulation of the
+   inserted points, and the perturbation makes it unique, so the result equals
+   the other methods' triangle for triangle.
+
+Storage: triangle t has vertices ``V[t] = (v0, v1, v2)`` counterclockwise; its
+half-edge ``3t + i`` runs from ``V[t, i]`` to ``V[t, (i + 1) % 3]``, and
+``W[3t + i]`` is the opposite half-edge in the neighbouring triangle, or -1 on
+the hull.  When triangles are rewritten in parallel, half-edges that survive on
+a new slot are renamed through a ``move`` map, so simultaneous updates of
+neighbours never read each other's half-written state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import predicates
+
+__all__ = ["build", "extract", "strict_hull", "perturbed_incircle_signs"]
+
+_signs_orient = predicates.orient2d_signs
+_signs_incircle = predicates.incircle_signs
+_NEXT = np.array([1, 2, 0])
+_PREV = np.array([2, 0, 1])
+
+
+def _orient(P, a, b, c):
+    """Exact orient2d signs (int8) of rank triples a, b, c (int arrays)."""
+    return _signs_orient(P[a], P[b], P[c])
+
+
+def perturbed_incircle_signs(P, a, b, c, d) -> np.ndarray:
+    """Signs of the symbolically perturbed InCircle of rank rows (a, b, c, d), in batch.
+
+    The same decision as ``_common.incircle_sign`` row by row: the exact sign of
+    ``predicates.incircle_signs``; on an exact zero, the sign of the lift cofactor
+    of the highest-ranked point (``-orient(a, b, c)`` = -1 when it is d,
+    ``orient(b, c, d)`` when a, ``-orient(a, c, d)`` when b, ``orient(a, b, d)``
+    when c).  Precondition: each (a, b, c) is counterclockwise and the four ranks
+    of a row are distinct.  Raises ``RuntimeError`` if a deciding cofactor is
+    zero, which the precondition rules out.
+    """
+    s = _signs_incircle(P[a], P[b], P[c], P[d])
+    zero = np.flatnonzero(s == 0)
+    if zero.size:
+        za, zb, zc, zd = a[zero], b[zero], c[zero], d[zero]
+        top = np.maximum(np.maximum(za, zb), np.maximum(zc, zd))
+        out = np.full(zero.size, -1, dtype=np.int8)          # top == d
+        # cofactor rows: top a -> +orient(b, c, d); b -> -orient(a, c, d); c -> +orient(a, b, d)
+        on_a, on_b, on_c = top == za, top == zb, top == zc
+        rest = on_a | on_b | on_c
+        if rest.any():
+            first = np.where(on_a, zb, za)[rest]
+            second = np.where(on_c, zb, zc)[rest]
+            cof = _orient(P, first, second, zd[rest]).astype(np.int8)
+            if not cof.all():
+                raise RuntimeError("triangulate: perturbed incircle called on collinear ranks; "
+                                   "this is a bug, please report it with the input")
+            cof[on_b[rest]] *= -1
+            out[rest] = cof
+        s[zero] = out
+    return s
+
+
+# --------------------------------------------------------------------------- hull
+
+def _chain_sequential(P, chain) -> np.ndarray:
+    """Andrew's monotone chain over ``chain`` (ranks in the chain's order), strict turns."""
+    orient = predicates.orient2d
+    xs = P[:, 0].tolist()
+    ys = P[:, 1].tolist()
+    stack = []
+    for r in chain.tolist():
+        while len(stack) >= 2:
+            p, q = stack[-2], stack[-1]
+            if orient(xs[p], ys[p], xs[q], ys[q], xs[r], ys[r]) > 0:
+                break
+            stack.pop()
+        stack.append(r)
+    return np.asarray(stack, dtype=np.int64)
+
+
+def _chain(P, chain, passes: int = 8) -> np.ndarray:
+    """The strictly convex chain (left turns only) from chain[0] to chain[-1]."""
+    for _ in range(passes):
+        if len(chain) < 3:
+            return chain
+        turn = _orient(P, chain[:-2], chain[1:-1], chain[2:])
+        keep = np.ones(len(chain), dtype=bool)
+        keep[1:-1] = turn > 0
+        if keep.all():
+            return chain
+        # A non-left turn at a point, with neighbours still in the set, proves it no corner.
+        chain = chain[keep]
+    return _chain_sequential(P, chain)
+
+
+def strict_hull(P) -> np.ndarray:
+    """Corners of the convex hull of distinct lexicographically sorted points P (k, 2),
+    counterclockwise from rank 0, collinear boundary points excluded.  Needs points
+    that are not all collinear."""
+    n = len(P)
+    everything = np.arange(n, dtype=np.int64)
+    lower = _chain(P, everything)
+    upper = _chain(P, everything[::-1].copy())
+    return np.concatenate([lower[:-1], upper[:-1]])
+
+
+def _ears(hull: np.ndarray) -> np.ndarray:
+    """Triangles (k - 2, 3) cutting the convex polygon ``hull`` into ears, level by level,
+    so that the dual tree has depth O(log k)."""
+    tris = []
+    ring = hull
+    while len(ring) >= 3:
+        if len(ring) == 3:
+            tris.append(ring[None, :])
+            break
+        k = len(ring)
+        pairs = k // 2
+        first = ring[0:2 * pairs:2]
+        second = ring[1:2 * pairs:2]
+        third = ring[(np.arange(pairs) * 2 + 2) % k]
+        tris.append(np.column_stack([first, second, third]))
+        ring = ring[0::2]
+    return np.concatenate(tris)
+
+
+def _twins(V: np.ndarray) -> np.ndarray:
+    """Twin half-edges of a triangulation given by V (m, 3), -1 for boundary half-edges."""
+    m = len(V)
+    org = V.ravel()
+    dst = V[:, _NEXT].ravel()
+    width = int(V.max()) + 1
+    key = org * width + dst
+    rev = dst * width + org
+    order = np.argsort(key, kind="stable")
+    pos = np.searchsorted(key[order], rev)
+    pos = np.minimum(pos, 3 * m - 1)
+    found = key[order[pos]] == rev
+    return np.where(found, order[pos], -1).astype(np.int64)
+
+
+def _descend(P, V, W, start: int, q: np.ndarray) -> np.ndarray:
+    """Triangle (closed) containing each point q, found by walking across any edge that
+    has q strictly on its right, from triangle ``start``.  Terminates on the ear
+    triangulation, whose dual is a tree: each step enters the side of a chord that
+    contains q."""
+    loc = np.full(len(q), start, dtype=np.int64)
+    active = np.arange(len(q))
+    steps = 0
+    while active.size:
+        t = loc[active]
+        p = q[active]
+        moved = np.zeros(active.size, dtype=bool)
+        nxt = t.copy()
+        for i in range(3):
+            s = _orient(P, V[t, i], V[t, (i + 1) % 3], p)
+            go = (s < 0) & ~moved
+            nxt[go] = W[3 * t[go] + i] // 3
+            moved |= go
+        loc[active] = nxt
+        active = active[moved]
+        steps += 1
+        if steps > 4 * len(V) + 8:
+            raise RuntimeError("triangulate: point location did not terminate; "
+                               "this is a bug, please report it with the input")
+    return loc
+
+
+# --------------------------------------------------------------------------- the mesh
+
+class _Mesh:
+    """Triangles V, twins W and the uninserted points (``pend`` ranks in ``ploc``)."""
+
+    def __init__(self, P, n_tri_max):
+        self.P = P
+        self.V = np.zeros((n_tri_max, 3), dtype=np.int64)
+        self.W = np.full(3 * n_tri_max, -1, dtype=np.int64)
+        self.move = np.arange(3 * n_tri_max, dtype=np.int64)
+        self.best = np.full(n_tri_max, -1, dtype=np.int64)
+        self.mark = np.full(n_tri_max, -1, dtype=np.int64)
+        self.m = 0
+        self.rounds = 0
+        self.flips = 0
+        self.flip_passes = 0
+
+    # ---- rewriting triangles in parallel
+    def rewrite(self, slots, verts, ext_old, internal):
+        """Write triangles ``verts`` (s, 3) into ``slots`` (s,).
+
+        For each new half-edge 3 * slot + i, ``ext_old[:, i]`` is the old half-edge
+        it replaces (the same directed edge, its twin outside the rewritten set), or
+        -1 when its twin is ``internal[:, i]`` (a new half-edge id) or, if that is
+        also -1, when it lies on the hull.  Every old half-edge listed in
+        ``ext_old`` must belong to a rewritten triangle.
+        """
+        W, move = self.W, self.move
+        newh = 3 * slots[:, None] + np.arange(3)
+        ext = ext_old >= 0
+        old = ext_old[ext]
+        nh = newh[ext]
+        tw = W[old]                       # gathered before any write
+        move[old] = nh
+        self.V[slots] = verts
+        W[newh[~ext]] = internal[~ext]
+        has = tw >= 0
+        mt = np.where(has, move[np.where(has, tw, 0)], -1)
+        W[nh] = mt
+        W[mt[has]] = nh[has]
+        move[old] = old                   # reset the map to the identity
+
+
+
+def build(P, *, seed: int = 0):
+    """Triangulate distinct, lexicographically ranked points P (n, 2) that are not all
+    collinear.  Returns ``(V, W, stats)``: triangles (m, 3) of ranks, counterclockwise,
+    their twin half-edges, and a dict of counts (rounds, flips, flip passes)."""
+    n = len(P)
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    hull = strict_hull(P)
+    mesh = _Mesh(P, 2 * n)
+    V, W = mesh.V, mesh.W
+    init = _ears(hull)
+    m = len(init)
+    V[:m] = init
+    W[:3 * m] = _twins(init)
+    mesh.m = m
+    is_corner = np.zeros(n, dtype=bool)
+    is_corner[hull] = True
+    rng = np.random.default_rng(seed)
+    pend = rng.permutation(np.flatnonzero(~is_corner)).astype(np.int64)
+    ploc = _descend(P, V, W, m - 1, pend) if pend.size else pend.copy()
+    dirty = np.arange(3 * m, dtype=np.int64)
+    while True:
+        mesh.m = m
+        dirty = _flip_all(mesh, dirty, pend, ploc)
+        if not pend.size:
+            break
+        m, pend, ploc, dirty = _insert_round(mesh, m, pend, ploc)
+        mesh.rounds += 1
+    stats = {"rounds": mesh.rounds, "flips": mesh.flips, "flip_passes": mesh.flip_passes,
+             "hull_corners": len(hull)}
+    return V[:m].copy(), W[:3 * m].copy(), stats
+
+
+def _insert_round(mesh, m, pend, ploc):
+    """One round of insertions: every triangle with uninserted points claims one; claims
+    that do not conflict split their triangles.  Returns the new (m, pend, ploc, dirty)."""
+    P, V, W, best = mesh.P, mesh.V, mesh.W, mesh.best
+    owner = np.full(m, -1, dtype=np.int64)
+    owner[ploc] = np.arange(pend.size)                    # one (the last) point per triangle
+    ct = np.flatnonzero(owner >= 0)
+    ci = owner[ct]
+    cp = pend[ci]
+    a, b, c = V[ct, 0], V[ct, 1], V[ct, 2]
+    s0 = _orient(P, a, b, cp)
+    s1 = _orient(P, b, c, cp)
+    s2 = _orient(P, c, a, cp)
+    # Distinct points: at most one zero, and the point lies in the closed triangle.
+    edge = np.where(s0 == 0, 0, np.where(s1 == 0, 1, np.where(s2 == 0, 2, -1)))
+    on_edge = edge >= 0
+    g = np.where(on_edge, W[3 * ct + np.maximum(edge, 0)], -1)
+    u = np.where(g >= 0, g // 3, -1)
+    # Conflicts: a claim touches its triangle and, on an interior edge, the neighbour.
+    best[ct] = ci
+    two = u >= 0
+    np.maximum.at(best, u[two], ci[two])
+    ok = best[ct] == ci
+    ok[two] &= best[u[two]] == ci[two]
+    best[ct] = -1
+    best[u[two]] = -1
+
+    inner = ok & ~on_edge
+    side = ok & on_edge
+    # ---- interior splits: t -> (a, b, p) in t, (b, c, p), (c, a, p) in two new slots
+    t_in = ct[inner]
+    k = t_in.size
+    p_in = cp[inner]
+    A, B, C = a[inner], b[inner], c[inner]
+    n1 = m + 2 * np.arange(k)
+    n2 = n1 + 1
+    m += 2 * k
+    # ---- edge splits: p on edge a->b of t (rotated), u = (b, a, d) or the hull
+    t_e = ct[side]
+    e_e = edge[side]
+    p_e = cp[side]
+    g_e = g[side]
+    u_e = u[side]
+    ea = V[t_e, e_e]
+    eb = V[t_e, _NEXT[e_e]]
+    ec = V[t_e, _PREV[e_e]]
+    has_u = u_e >= 0
+    j_e = np.where(has_u, g_e % 3, 0)
+    ed = np.where(has_u, V[np.maximum(u_e, 0), _PREV[j_e]], -1)
+    ke = t_e.size
+    # slots: (b, c, p) in t, (c, a, p) new; (a, d, p) in u, (d, b, p) new
+    s_ca = m + np.arange(ke)
+    m += ke
+    nu = int(has_u.sum())
+    s_ad = u_e[has_u]
+    s_db = m + np.arange(nu)
+    m += nu
+    full_db = np.full(ke, -1, dtype=np.int64)
+    full_db[has_u] = s_db
+    full_ad = np.full(ke, -1, dtype=np.int64)
+    full_ad[has_u] = s_ad
+
+    slots, verts, ext, internal = [], [], [], []
+    minus = np.full(k, -1, dtype=np.int64)
+    # (a, b, p): a->b keeps old 3t, b->p <-> (b, c, p) p->b, p->a <-> (c, a, p) a->p
+    slots += [t_in, n1, n2]
+    verts += [np.column_stack([A, B, p_in]), np.column_stack([B, C, p_in]), np.column_stack([C, A, p_in])]
+    ext += [np.column_stack([3 * t_in, minus, minus]),
+            np.column_stack([3 * t_in + 1, minus, minus]),
+            np.column_stack([3 * t_in + 2, minus, minus])]
+    internal += [np.column_stack([minus, 3 * n1 + 2, 3 * n2 + 1]),
+                 np.column_stack([minus, 3 * n2 + 2, 3 * t_in + 1]),
+                 np.column_stack([minus, 3 * t_in + 2, 3 * n1 + 1])]
+    # edge splits; old half-edges of t: b->c at 3t + next(e), c->a at 3t + prev(e)
+    me = np.full(ke, -1, dtype=np.int64)
+    old_bc = 3 * t_e + _NEXT[e_e]
+    old_ca = 3 * t_e + _PREV[e_e]
+    # (b, c, p): b->c ext, c->p <-> (c, a, p) p->c, p->b <-> (d, b, p) b->p (or hull)
+    slots += [t_e, s_ca]
+    verts += [np.column_stack([eb, ec, p_e]), np.column_stack([ec, ea, p_e])]
+    ext += [np.column_stack([old_bc, me, me]), np.column_stack([old_ca, me, me])]
+    internal += [np.column_stack([me, 3 * s_ca + 2, np.where(has_u, 3 * full_db + 1, -1)]),
+                 np.column_stack([me, np.where(has_u, 3 * full_ad + 2, -1), 3 * t_e + 1])]
+    if nu:
+        uu = u_e[has_u]
+        jj = j_e[has_u]
+        aa, bb, dd, pp = ea[has_u], eb[has_u], ed[has_u], p_e[has_u]
+        mu = np.full(nu, -1, dtype=np.int64)
+        # (a, d, p): a->d ext, d->p <-> (d, b, p) p->d, p->a <-> (c, a, p) a->p
+        # (d, b, p): d->b ext, b->p <-> (b, c, p) p->b, p->d <-> (a, d, p) d->p
+        slots += [s_ad, s_db]
+        verts += [np.column_stack([aa, dd, pp]), np.column_stack([dd, bb, pp])]
+        ext += [np.column_stack([3 * uu + _NEXT[jj], mu, mu]), np.column_stack([3 * uu + _PREV[jj], mu, mu])]
+        internal += [np.column_stack([mu, 3 * s_db + 2, 3 * s_ca[has_u] + 1]),
+                     np.column_stack([mu, 3 * t_e[has_u] + 2, 3 * s_ad + 1])]
+    mesh.rewrite(np.concatenate(slots), np.concatenate(verts), np.concatenate(ext),
+                 np.concatenate(internal))
+
+    # ---- relocate the uninserted points of split triangles
+    inserted = np.zeros(pend.size, dtype=bool)
+    inserted[ci[ok]] = True
+    kind = np.zeros(m, dtype=np.int8)        # 1 interior split, 2 t of an edge split, 3 its u
+    kind[t_in] = 1
+    kind[t_e] = 2
+    kind[s_ad] = 3
+    # per split triangle: the new point and the vertex indices needed
+    newp = np.zeros(m, dtype=np.int64)
+    newp[t_in] = p_in
+    newp[t_e] = p_e
+    newp[s_ad] = p_e[has_u]
+    keep = ~inserted
+    pend = pend[keep]
+    ploc = ploc[keep]
+    k_of = kind[ploc]
+    moving = np.flatnonzero(k_of > 0)
+    if moving.size:
+        q = pend[moving]
+        t = ploc[moving]
+        kk = k_of[moving]
+        p = newp[t]
+        res = t.copy()
+        # interior: sectors around p bounded by rays to a (v0), b (v1), c (v2)
+        i1 = np.flatnonzero(kk == 1)
+        if i1.size:
+            ti = t[i1]
+            qi = q[i1]
+            pi = p[i1]
+            va = V[ti, 0]
+            vb = V[ti, 1]
+            sa = _orient(P, pi, va, qi)
+            sb = _orient(P, pi, vb, qi)
+            in0 = (sa >= 0) & (sb <= 0)
+            # the two children (b, c, p), (c, a, p) of ti: slot lookup through twins
+            c1 = W[3 * ti + 1] // 3          # (a, b, p)'s b->p twin is in (b, c, p)
+            c2 = W[3 * ti + 2] // 3          # (a, b, p)'s p->a twin is in (c, a, p)
+            out = np.where(in0, ti, c2)
+            rest = np.flatnonzero(~in0 & (sb >= 0))
+            if rest.size:
+                sc = _orient(P, pi[rest], V[c1[rest], 1], qi[rest])
+                out[rest] = np.where(sc <= 0, c1[rest], c2[rest])
+            res[i1] = out
+        # edge split, t side: (b, c, p) in t, (c, a, p) beyond the segment p-c
+        i2 = np.flatnonzero(kk >= 2)
+        if i2.size:
+            ti = t[i2]
+            qi = q[i2]
+            pi = p[i2]
+            apex = V[ti, 1]                  # (b, c, p) -> c ; (a, d, p) -> d
+            s = _orient(P, pi, apex, qi)
+            other = W[3 * ti + 1] // 3       # c->p twin in (c, a, p); d->p twin in (d, b, p)
+            res[i2] = np.where(s <= 0, ti, other)
+        ploc[moving] = res
+    dirty = _link_edges(t_in, n1, n2, t_e, s_ca, s_ad, s_db)
+    return m, pend, ploc, dirty
+
+
+def _link_edges(t_in, n1, n2, t_e, s_ca, s_ad, s_db):
+    """Half-edges opposite the new points (slot 0 of every new triangle): the only edges
+    whose legality a split can change (edges at the new point are legal)."""
+    return 3 * np.concatenate([t_in, n1, n2, t_e, s_ca, s_ad, s_db])
+
+
+def _flip_all(mesh, dirty, pend, ploc):
+    """Flip illegal edges among ``dirty`` half-edges (and those flips expose) in
+    conflict-free passes until every edge is locally Delaunay; relocates points."""
+    P, V, W, best = mesh.P, mesh.V, mesh.W, mesh.best
+    while dirty.size:
+        g = W[dirty]
+        inner = g >= 0
+        e = np.unique(np.minimum(dirty[inner], g[inner]))
+        g = W[e]
+        t = e // 3
+        i = e % 3
+        u = g // 3
+        j = g % 3
+        a = V[t, i]
+        b = V[t, _NEXT[i]]
+        c = V[t, _PREV[i]]
+        d = V[u, _PREV[j]]
+        bad = perturbed_incircle_signs(P, a, b, c, d) > 0
+        if not bad.any():
+            break
+        mesh.flip_passes += 1
+        e, t, u, i, j, a, b, c, d = (x[bad] for x in (e, t, u, i, j, a, b, c, d))
+        np.maximum.at(best, t, e)
+        np.maximum.at(best, u, e)
+        sel = (best[t] == e) & (best[u] == e)
+        best[t] = -1
+        best[u] = -1
+        later = e[~sel]
+        e, t, u, i, j, a, b, c, d = (x[sel] for x in (e, t, u, i, j, a, b, c, d))
+        mesh.flips += e.size
+        # (a, b, c) + (b, a, d) -> (c, a, d) in t and (d, b, c) in u
+        minus = np.full(e.size, -1, dtype=np.int64)
+        slots = np.concatenate([t, u])
+        verts = np.concatenate([np.column_stack([c, a, d]), np.column_stack([d, b, c])])
+        ext = np.concatenate([np.column_stack([3 * t + _PREV[i], 3 * u + _NEXT[j], minus]),
+                              np.column_stack([3 * u + _PREV[j], 3 * t + _NEXT[i], minus])])
+        internal = np.concatenate([np.column_stack([minus, minus, 3 * u + 2]),
+                                   np.column_stack([minus, minus, 3 * t + 2])])
+        mesh.rewrite(slots, verts, ext, internal)
+        if pend.size:
+            # mark[t] = 2u (t holds (c, a, d)), mark[u] = 2t + 1; -1 elsewhere
+            mark = mesh.mark
+            mark[t] = 2 * u
+            mark[u] = 2 * t + 1
+            tag = mark[ploc]
+            moving = np.flatnonzero(tag >= 0)
+            if moving.size:
+                tt = ploc[moving]
+                tg = tag[moving]
+                is_first = (tg & 1) == 0
+                first = np.where(is_first, tt, tg >> 1)
+                second = np.where(is_first, tg >> 1, tt)
+                # (c, a, d) lies left of its half-edge d->c (slot 2)
+                s = _orient(P, V[first, 2], V[first, 0], pend[moving])
+                ploc[moving] = np.where(s >= 0, first, second)
+            mark[t] = -1
+            mark[u] = -1
+        dirty = np.concatenate([later, 3 * t, 3 * t + 1, 3 * u, 3 * u + 1])
+    return np.zeros(0, dtype=np.int64)
+
+
+def extract(V, W):
+    """Triangles (ranks) and the counterclockwise hull (ranks, from any start) of the mesh."""
+    boundary = np.flatnonzero(W < 0)
+    org = V.ravel()[boundary]
+    dst = V[:, _NEXT].ravel()[boundary]
+    nxt = dict(zip(org.tolist(), dst.tolist()))
+    start = min(nxt)
+    hull = [start]
+    cur = nxt[start]
+    while cur != start:
+        hull.append(cur)
+        cur = nxt[cur]
+    return V, hull
