@@ -75,7 +75,7 @@ def test_scipy_delaunay_adapter(mesh):
     report = verify.check(Delaunay(P))
     assert report.ok and report.stats["source"] == "scipy.spatial.Delaunay"
     with pytest.raises(ValueError, match="2-D"):
-        verify.check(Delaunay(np.random.default_rng(0).random((10, 3))))
+        verify.check(Delaunay(np.random.default_rng(0).random((10, 4))))   # 3-D: test_verify3d
 
 
 def test_scipy_coplanar_points_are_named_when_they_explain_coverage():

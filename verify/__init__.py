@@ -1,4 +1,5 @@
-"""verify: an exact, standalone checker of anyone's 2-D (Delaunay) triangulation.
+"""verify: an exact, standalone checker of anyone's 2-D (Delaunay) triangulation,
+3-D tetrahedralization (``(N, 3)`` points, ``(M, 4)`` tetrahedra) and convex hull (``check_hull``).
 
 >>> import verify
 >>> report = verify.check(points, triangles)           # doctest: +SKIP
@@ -15,6 +16,7 @@ nothing of this project but :mod:`predicates`.
 
 from .adapters import from_delaunator
 from .checker import FAILURE_CAP, PREREQUISITES, assert_valid, check, hull_position
+from .hull import check_hull
 from .report import CHECKS, Failure, Report
 
 __all__ = [
@@ -25,6 +27,7 @@ __all__ = [
            "Report",
            "assert_valid",
            "check",
+           "check_hull",
            "from_delaunator",
            "hull_position",
 ]

@@ -98,6 +98,11 @@ def check(points, triangles=None, *, orientation: str = "ccw", strict: bool = Fa
     options); bad *content* (an index out of range, a repeated vertex, a
     non-finite coordinate) is reported as an ``input`` failure instead.
     """
+    from . import check3d   # 3-D input: tetrahedra (same report, checks and options)
+
+    if check3d.is_3d(points, triangles):
+        return check3d.check_3d_input(points, triangles, orientation=orientation, strict=strict,
+                                      failure_cap=failure_cap, sink_class=_Sink)
     if orientation not in _ORIENTATIONS:
         raise ValueError(f"verify.check(): orientation must be one of {_ORIENTATIONS}, "
                          f"got {orientation!r}")

@@ -93,15 +93,19 @@ class Report:
         lines = []
         if self.ok:
             lines.append("VALID: every check passed"
-                         + (" (cocircular ties accepted)" if s.get("cocircular_ties") else ""))
+                         + (" (cocircular ties accepted)" if s.get("cocircular_ties") else "")
+                         + (" (cospherical ties accepted)" if s.get("cospherical_ties") else ""))
         else:
             failed = self.failed_checks
             lines.append(f"INVALID: {len(failed)} check{'s' if len(failed) != 1 else ''} failed: "
                          + ", ".join(failed))
-        counts = [f"{s.get('points', 0)} points", f"{s.get('triangles', 0)} triangles"]
+        cells = next((k for k in ("tetrahedra", "facets") if k in s), "triangles")   # 3-D, hulls
+        counts = [f"{s.get('points', 0)} points", f"{s.get(cells, 0)} {cells}"]
         for key, label in (("vertices_used", "vertices used"), ("interior_edges", "interior edges"),
                            ("boundary_edges", "boundary edges"),
                            ("cocircular_ties", "cocircular ties"),
+                           ("interior_faces", "interior faces"), ("boundary_faces", "boundary faces"),
+                           ("cospherical_ties", "cospherical ties"),
                            ("duplicate_points", "unused exact duplicates")):
             if key in s:
                 counts.append(f"{s[key]} {label}")
@@ -141,6 +145,10 @@ def _certificate_lines(cert: dict) -> list:
     out = []
     for p in cert.get("points", ()):
         role = f"{p['role']} = " if "role" in p else ""
+        if "z" in p:
+            out.append(f"{role}point {p['index']}: ({p['x']}, {p['y']}, {p['z']})  "
+                       f"hex ({p['x_hex']}, {p['y_hex']}, {p['z_hex']})")
+            continue
         out.append(f"{role}point {p['index']}: ({p['x']}, {p['y']})  hex ({p['x_hex']}, {p['y_hex']})")
     if "predicate" in cert:
         det = cert.get("determinant")
