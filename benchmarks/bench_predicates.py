@@ -11,6 +11,12 @@
 [3] scalar ``predicates.orient2d``/``incircle`` against a plain Python float
     determinant (``predicates.naive``), on random input (target at most 2x)
     and on hard input (reported only);
+[4] the cliffs of the vectorized ``*_signs`` (all four predicates): easy rows
+    scaled by 2**700 and 2**-700 against the same rows at unit scale (target at
+    most 2x), rows whose coordinates' exponents are drawn independently from
+    [-300, 300] (target at most 2 us/row for incircle, 1 us/row for
+    orient2d), and the peak memory of ``orient2d_signs`` on exactly collinear
+    rows against its inputs (target at most 1.5x);
 with ``pyrobust_predicates`` on the same inputs for context.
 
 Timings are the best of ``--repeat`` runs with ``time.perf_counter``, the
@@ -47,8 +53,11 @@ try:
 except ImportError:
     CHUNK_ROWS = 1 << 13
 
-FULL = {"n_vector": 10_000_000, "n_hard": 50_000, "n_scalar": 300_000, "n_scalar_hard": 10_000}
-QUICK = {"n_vector": 1_000_000, "n_hard": 5_000, "n_scalar": 50_000, "n_scalar_hard": 2_000}
+FULL = {"n_vector": 10_000_000, "n_hard": 50_000, "n_scalar": 300_000, "n_scalar_hard": 10_000,
+        "n_cliff": 200_000, "n_degenerate": 10_000_000}
+QUICK = {"n_vector": 1_000_000, "n_hard": 5_000, "n_scalar": 50_000, "n_scalar_hard": 2_000,
+         "n_cliff": 20_000, "n_degenerate": 1_000_000}
+SECTIONS = ("1", "2", "3", "4")
 
 
 def parse_args(argv):
@@ -62,6 +71,10 @@ def parse_args(argv):
     parser.add_argument("--n-hard", type=int, help="rows for the vectorized hard-input benchmark")
     parser.add_argument("--n-scalar", type=int, help="calls for the scalar random-input benchmark")
     parser.add_argument("--n-scalar-hard", type=int, help="calls for the scalar hard-input benchmark")
+    parser.add_argument("--n-cliff", type=int, help="rows per case of the cliff benchmark [4]")
+    parser.add_argument("--n-degenerate", type=int, help="collinear rows of the memory case of [4]")
+    parser.add_argument("--only", action="append", choices=SECTIONS,
+                        help="run only this section (repeatable; default: all)")
     parser.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
     args = parser.parse_args(argv)
     sizes = QUICK if args.quick else FULL
@@ -308,6 +321,79 @@ def bench_scalar(args, failures, scalar_inputs, hard_inputs):
                  "pyrobust us", "pyrobust/plain"], rows)
 
 
+CLIFF_ARITY = {"orient2d": (2, 3), "incircle": (2, 4), "orient3d": (3, 4), "insphere": (3, 5)}
+WIDE_TARGET_US = {"orient2d": 1.0, "incircle": 2.0}
+
+
+def wide_rows(rng, n, width):
+    """Coordinates +-[1, 2) * 2**e, e drawn independently and uniformly from [-300, 300]."""
+    mantissa = rng.uniform(1.0, 2.0, (n, width)) * rng.choice([-1.0, 1.0], (n, width))
+    return np.ldexp(mantissa, rng.integers(-300, 301, (n, width)))
+
+
+def peak_beyond_inputs(function, *arrays) -> float:
+    """Peak bytes ``function(*arrays)`` allocates (tracemalloc sees numpy's buffers)."""
+    tracemalloc.start()
+    try:
+        function(*arrays)
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def bench_cliffs(args, rng, failures):
+    rows = []
+    n = args.n_cliff
+    for predicate, (dim, k) in CLIFF_ARITY.items():
+        fn = getattr(predicates, f"{predicate}_signs")
+        unit = rng.random((n, dim * k))
+        cases = {"unit": unit, "x 2**700": np.ldexp(unit, 700), "x 2**-700": np.ldexp(unit, -700),
+                 "wide exponents": wide_rows(rng, n, dim * k)}
+        inputs = {case: columns(table, dim) for case, table in cases.items()}
+        times = interleaved(args.repeat, {case: functools.partial(fn, *pts) for case, pts in inputs.items()})
+        unit_us = times["unit"] / n * 1e6
+        for case, pts in inputs.items():
+            stats = predicates.StageStats()
+            fn(*pts, stats=stats)
+            us = times[case] / n * 1e6
+            ratio = us / unit_us
+            if case == "unit":
+                target, ok = "-", True
+            elif case == "wide exponents":
+                limit = WIDE_TARGET_US.get(predicate)
+                target = f"<= {limit} us" if limit else "report"
+                ok = limit is None or us <= limit
+            else:
+                target, ok = "<= 2x", ratio <= 2.0
+            if not ok:
+                failures.append(f"[4] {predicate} {case}: {us:.3f} us/row ({ratio:.1f}x unit)")
+            stage_names = ("A", "scaled", "B", "exact")
+            rows.append([predicate, case, f"{n:,}", f"{us:.3f}", f"{ratio:.2f}x", target,
+                         verdict(ok) if target != "-" and target != "report" else "-",
+                         "/".join(str(stats.counts.get(s, 0)) for s in stage_names)])
+    # memory: exactly collinear rows (c = a + 2 (b - a) on small integers) defeat the filter
+    m = args.n_degenerate
+    a = rng.integers(-2 ** 20, 2 ** 20, (m, 2)).astype(np.float64)
+    b = a + rng.integers(-2 ** 20, 2 ** 20, (m, 2))
+    c = 2.0 * b - a
+    inputs_bytes = a.nbytes + b.nbytes + c.nbytes
+    start = time.perf_counter()
+    peak = peak_beyond_inputs(predicates.orient2d_signs, a, b, c)
+    seconds = time.perf_counter() - start
+    ratio = peak / inputs_bytes
+    ok = ratio <= 1.5
+    if not ok:
+        failures.append(f"[4] orient2d memory on collinear rows: {ratio:.2f}x the inputs")
+    print_table("[4] vectorized cliffs: microseconds per row, ratio against the same predicate's unit-scale "
+                "rows (stages A/scaled/B/exact)",
+                ["predicate", "case", "rows", "us/row", "vs unit", "target", "result", "stages"], rows)
+    print_table("[4] peak memory of orient2d_signs on exactly collinear rows (tracemalloc; one run, "
+                "traced, so slower than untraced)",
+                ["case", "rows", "inputs MB", "peak MB", "peak/inputs", "target", "result", "seconds"],
+                [["collinear", f"{m:,}", f"{inputs_bytes / 2 ** 20:.0f}", f"{peak / 2 ** 20:.0f}",
+                  f"{ratio:.2f}x", "<= 1.5x", verdict(ok), f"{seconds:.1f}"]])
+
+
 def _load() -> str:
     try:
         return " ".join(f"{x:.2f}" for x in os.getloadavg())
@@ -330,9 +416,15 @@ def main(argv=None) -> int:
     failures: list[str] = []
     scalar_inputs: dict = {}
     hard_inputs: dict = {}
-    bench_vector_uniform(args, rng, failures, scalar_inputs)
-    bench_hard(args, rng, failures, hard_inputs)
-    bench_scalar(args, failures, scalar_inputs, hard_inputs)
+    only = set(args.only or SECTIONS)
+    if only & {"1", "3"}:
+        bench_vector_uniform(args, rng, failures, scalar_inputs)
+    if only & {"2", "3"}:
+        bench_hard(args, rng, failures, hard_inputs)
+    if "3" in only:
+        bench_scalar(args, failures, scalar_inputs, hard_inputs)
+    if "4" in only:
+        bench_cliffs(args, rng, failures)
     if failures:
         print("targets missed:")
         for f in failures:

@@ -6,28 +6,35 @@ or (N, 3), row i of each forming the i-th query, and return an int8 array of
 
 Stages (each vectorized; no Python loop per element):
 
-``A``      the float filter of the scalar predicates, run over chunks of rows
-           so that temporaries stay in cache and peak memory stays bounded;
-``B``      (orient2d) exact products of the rounded differences, exact when
-           those differences were, in float expansion arithmetic;
-``exact``  the determinant of the rows the earlier stages left undecided, on
-           integers: each double is ``m * 2**e`` with an integer m, every row
-           is brought to its own smallest exponent; where a row's exponents
-           span at most 9 bits the determinant is evaluated in int64 digit
-           arithmetic (``limbs``), otherwise on Python integers held in numpy
-           object arrays.  Exact for every finite double, subnormals and
-           near-overflow values included.
+``A``       the float filter of the scalar predicates, run over chunks of rows
+            so that temporaries stay in cache and peak memory stays bounded;
+``scaled``  the same filter on the rows A left, each row first multiplied by
+            a power of two that brings its largest coordinate below 1: rows
+            with large or tiny coordinates, whose float evaluation overflowed
+            or underflowed, are decided here at nearly the price of easy rows;
+``B``       (orient2d) exact products of the rounded differences, exact when
+            those differences were, in float expansion arithmetic;
+``exact``   the determinant of the rows the earlier stages left undecided, on
+            integers: each double is ``m * 2**e`` with an integer m, every row
+            is brought to its own smallest exponent; where a row's exponents
+            span at most 9 bits the determinant is evaluated in int64 digit
+            arithmetic (``limbs``), otherwise on Python integers held in numpy
+            object arrays.  Exact for every finite double, subnormals and
+            near-overflow values included.
 
-Non-finite entries make the filter defer, and every deferred row is checked,
-so a NaN or an infinity raises ``ValueError`` naming the argument and the row
-without costing the fast path anything.
+The rows A leaves go through the later stages in batches of
+``SLOW_BATCH_ROWS``, in row order, so memory stays bounded however many rows
+are hard.  Non-finite entries make the filter defer (see the comment above
+the filters for why every comparison is false on inf and NaN), and every
+deferred row is checked, so a NaN or an infinity raises ``ValueError`` naming
+the argument and the lowest such row without costing the fast path anything.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_coordinate_array, first_nonfinite_row
+from ._validate import as_coordinate_array
 from .bounds import (
     INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
@@ -47,12 +54,12 @@ EXACT_CHUNK_ROWS = 1 << 12   # rows per exact-stage chunk (measured: 1.7x faster
 class StageStats:
     """Counts of decisions per stage, accumulated over the calls it is passed to.
 
-    ``counts`` maps a stage name (``"A"``, ``"B"``, ``"exact"``) to the number
-    of queries it decided; ``total`` is their sum.
+    ``counts`` maps a stage name (``"A"``, ``"scaled"``, ``"B"``, ``"exact"``)
+    to the number of queries it decided; ``total`` is their sum.
     """
 
     def __init__(self):
-        self.counts = {"A": 0, "B": 0, "exact": 0}
+        self.counts = {"A": 0, "scaled": 0, "B": 0, "exact": 0}
 
     def add(self, stage: str, n: int) -> None:
         """Record ``n`` decisions taken by ``stage``."""
@@ -79,13 +86,16 @@ def _prepare(function, names, arrays, dim):
 
 
 def _check_finite(function, names, coords, rows):
-    """Raise ValueError for the first non-finite entry among ``rows`` (indices)."""
-    for name, arr in zip(names, coords):
-        bad = first_nonfinite_row(arr[rows])
-        if bad is not None:
-            row = int(rows[bad])
-            raise ValueError(f"{function}(): argument {name}, row {row}: {arr[row].tolist()} "
-                             f"is not finite")
+    """Raise ValueError for the lowest of ``rows`` (ascending indices) holding a
+    non-finite entry in any argument, naming the first such argument of that row."""
+    bad = [~np.isfinite(arr[rows]).all(axis=1) for arr in coords]
+    anywhere = np.logical_or.reduce(bad)
+    if anywhere.any():
+        first = int(np.argmax(anywhere))
+        row = int(rows[first])
+        name, arr = next((n, a) for n, a, b in zip(names, coords, bad) if b[first])
+        raise ValueError(f"{function}(): argument {name}, row {row}: {arr[row].tolist()} "
+                         f"is not finite")
 
 
 # --------------------------------------------------------------------------- exact stage
@@ -165,161 +175,296 @@ def _exact_signs(name, block):
     return out
 
 
-# --------------------------------------------------------------------------- orient2d
+# --------------------------------------------------------------------------- float filters
+#
+# Each filter takes the columns of a chunk of rows and returns ``(det, decided)``:
+# the float determinant and the rows whose float sign it proves.  Why the
+# comparisons defer on inf and NaN: ``det`` is computed from every input
+# coordinate with +, - and * only, and IEEE arithmetic turns any inf or NaN
+# operand of those into inf or NaN; so ``det`` is finite only when every input
+# and every intermediate on its way is finite.  The bounds are built from
+# nonnegative numbers with + and * alone, so they are finite only when every
+# intermediate on their way is (0*inf is NaN, x + inf is inf).  A row is decided
+# only where ``|det| > bound`` (False when either is NaN, and False when
+# ``bound`` is +inf) *and* ``|det| < inf``: then both are finite, hence so is
+# every intermediate, and the bounds' analysis applies (rounding, plus the
+# underflow guard for the one silent failure).
+#
+# ``scaled=True`` is the second pass on rows scaled by a power of two (see
+# ``_scaled_filter``): the bound is doubled there, the one-sided slack that
+# pays for the rounding of the scaled coordinates.
 
-def _orient2d_filter(a, b, c, out):
-    """Run the float filter over all rows; return the indices it left undecided."""
-    n = a.shape[0]
-    undecided = []
-    size = min(CHUNK_ROWS, max(n, 1))
-    acx = np.empty(size)
-    bcx = np.empty(size)
-    acy = np.empty(size)
-    bcy = np.empty(size)
+def _orient2d_filter(cols, scaled=False):
+    ax, ay, bx, by, cx, cy = cols
+    m = ax.shape[0]
+    # four chunk-sized temporaries, reused in place: fewer passes over memory
+    x1 = np.subtract(ax, cx)
+    y2 = np.subtract(by, cy)
+    x2 = np.subtract(ay, cy)
+    y1 = np.subtract(bx, cx)
+    np.multiply(x1, y2, out=x1)                    # detleft
+    np.multiply(x2, y1, out=x2)                    # detright
+    det = np.subtract(x1, x2, out=y2)
+    # stage A on squares, as in the scalar orient2d (bounds.ORIENT2D_A_SQUARED_4).  Here
+    # the finiteness clause is implied: fl(l - r) overflows only if |l| or |r| >= 2**1023,
+    # whose square, and so the bound, is +inf; NaN anywhere makes ``>`` False.  A finite
+    # det whose square overflows is proven (its true square exceeds the finite bound).
+    np.multiply(x1, x1, out=x1)
+    np.multiply(x2, x2, out=x2)
+    np.add(x1, x2, out=x1)
+    np.multiply(x1, 4.0 * ORIENT2D_A_SQUARED_4 if scaled else ORIENT2D_A_SQUARED_4, out=x1)
+    np.multiply(det, det, out=x2)
+    return det, np.greater(x2, x1, out=np.empty(m, dtype=bool))
+
+
+def _incircle_terms(adx, ady, bdx, bdy, cdx, cdy):
+    """Stage A of incircle in the differences to d: ``(det, errbound)`` (bounds.INCIRCLE_A_LIFTS)."""
+    alift = adx * adx
+    alift += ady * ady
+    blift = bdx * bdx
+    blift += bdy * bdy
+    clift = cdx * cdx
+    clift += cdy * cdy
+    det = bdx * cdy
+    det -= cdx * bdy
+    det *= alift
+    minor = cdx * ady
+    minor -= adx * cdy
+    minor *= blift
+    det += minor
+    np.multiply(adx, bdy, out=minor)
+    minor -= bdx * ady
+    minor *= clift
+    det += minor
+    # permanent bounded by products of lifts (AM-GM); one lift 0 and another inf
+    # makes it 0*inf = NaN, which the comparison in _decide turns into "defer"
+    bound = alift * blift
+    bound += blift * clift
+    bound += clift * alift
+    bound *= INCIRCLE_A_LIFTS
+    guard = alift + blift
+    guard += clift
+    guard *= 2.0 * UNDERFLOW_GUARD
+    guard += UNDERFLOW_GUARD
+    bound += guard
+    return det, bound
+
+
+def _decide(det, bound, scaled):
+    """Rows with ``|det| > bound`` (doubled when ``scaled``) and ``|det|`` finite."""
+    magnitude = np.abs(det)
+    if scaled:
+        bound = bound * 2.0
+    decided = np.greater(magnitude, bound)
+    decided &= np.less(magnitude, np.inf)
+    return decided
+
+
+def _incircle_filter(cols, scaled=False):
+    ax, ay, bx, by, cx, cy, dx, dy = cols
+    det, bound = _incircle_terms(ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy)
+    return det, _decide(det, bound, scaled)
+
+
+def _orient3d_filter(cols, scaled=False):
+    det, bound = orient3d_terms(*cols)
+    return det, _decide(det, bound, scaled)
+
+
+def _insphere_filter(cols, scaled=False):
+    det, bound = insphere_terms(*cols)[:2]
+    return det, _decide(det, bound, scaled)
+
+
+_FILTERS = {"orient2d": _orient2d_filter, "incircle": _incircle_filter,
+            "orient3d": _orient3d_filter, "insphere": _insphere_filter}
+
+# The scaled pass divides every row by 2**e, e the binary exponent of its largest
+# |coordinate|, so every coordinate is below 1 in magnitude and nothing can
+# overflow.  The division is exact except where a result falls below 2**-1022,
+# where it rounds by at most d = 2**-1074 (one subnormal ulp).  Every difference
+# then moves by at most 2d and stays below 2 + 2d.  Written out in the
+# differences, the determinants are sums of T signed monomials of degree g
+# (orient2d T=2, g=2; orient3d 6, 3; incircle 12, 4; insphere 72, 5), so the
+# rounding moves the determinant by at most T * g * 2d * (2 + 2d)**(g-1) <
+# 2**14 * d < 2**-1060.  A row is decided when |det| > 2 * bound and |det| >
+# SCALED_MIN = 2 * 2**-1040: then |det| > bound + 2**-1040 (the larger of the two
+# terms is below |det| / 2), so the determinant of the rounded coordinates has
+# the float sign with a margin above 2**-1040, which the rounding cannot undo.
+# For orient2d the squared bound is multiplied by 4, which doubles the bound on
+# |det|.  The scaling keeps the sign: every form is homogeneous.
+SCALED_MIN = 2.0 * 2.0 ** -1040
+
+
+def _chunk_scale(blocks) -> float:
+    """The power of two that brings the largest |entry| of ``blocks`` below 1, or 1.0
+    when that is already near 1 or the chunk holds non-finite entries."""
+    largest = max(max(float(block.max()), -float(block.min())) for block in blocks)
+    if not largest < np.inf:          # inf or NaN: leave the chunk to the later stages
+        return 1.0
+    exponent = int(np.frexp(largest)[1])
+    if -8 <= exponent <= 8:
+        return 1.0
+    return float(np.ldexp(1.0, -max(exponent, -1022)))    # 2**1022 at most: representable
+
+
+def _filter_chunk(filter_rows, blocks, factor):
+    """The filter on a chunk of rows (one (m, dim) block per argument), scaled by the
+    power of two ``factor`` first unless it is 1 (see SCALED_MIN for the scaled test)."""
+    if factor == 1.0:
+        return filter_rows([block[:, j] for block in blocks for j in range(block.shape[1])])
+    scaled = [block * factor for block in blocks]
+    det, decided = filter_rows([block[:, j] for block in scaled for j in range(block.shape[1])],
+                               scaled=True)
+    decided &= np.abs(det) > SCALED_MIN
+    return det, decided
+
+
+def _scaled_filter(name, block):
+    """Second float pass on ``block`` (M, k * dim) scaled row by row: ``(signs, decided)``."""
+    exponent = np.frexp(np.abs(block).max(axis=1))[1]
+    scaled = np.ldexp(block, -exponent[:, None])
+    signs = np.zeros(block.shape[0], dtype=np.int8)
+    decided = np.zeros(block.shape[0], dtype=bool)
+    for start in range(0, block.shape[0], CHUNK_ROWS):
+        stop = min(start + CHUNK_ROWS, block.shape[0])
+        det, ok = _FILTERS[name]([scaled[start:stop, j] for j in range(block.shape[1])], scaled=True)
+        ok &= np.abs(det) > SCALED_MIN
+        np.sign(det, out=det)
+        signs[start:stop] = np.where(ok, det, 0.0)
+        decided[start:stop] = ok
+    return signs, decided, scaled
+
+
+# --------------------------------------------------------------------------- driver
+
+SLOW_BATCH_ROWS = 1 << 16   # undecided rows gathered before the later stages run on them
+
+
+def _check_stats(function, stats):
+    if stats is not None and not isinstance(stats, StageStats):
+        raise ValueError(f"{function}(): argument stats must be a predicates.StageStats or None, "
+                         f"got {type(stats).__name__}")
+
+
+def _signs(name, names, arrays, dim, stats):
+    """The stages of every ``*_signs`` function; see the module docstring."""
+    function = f"{name}_signs"
+    _check_stats(function, stats)
+    coords, n = _prepare(function, names, arrays, dim)
+    out = np.empty(n, dtype=np.int8)
+    counts = dict.fromkeys(("A", "scaled", "B", "exact"), 0)
+    filter_rows = _FILTERS[name]
+    pending, waiting = [], 0
+    prescale = True
     with np.errstate(all="ignore"):
         for start in range(0, n, CHUNK_ROWS):
             stop = min(start + CHUNK_ROWS, n)
-            m = stop - start
-            x1, y1, x2, y2 = acx[:m], bcx[:m], acy[:m], bcy[:m]
-            cx = c[start:stop, 0]
-            cy = c[start:stop, 1]
-            np.subtract(a[start:stop, 0], cx, out=x1)
-            np.subtract(b[start:stop, 1], cy, out=y2)      # bcy
-            np.subtract(a[start:stop, 1], cy, out=x2)      # acy
-            np.subtract(b[start:stop, 0], cx, out=y1)      # bcx
-            np.multiply(x1, y2, out=x1)                    # detleft
-            np.multiply(x2, y1, out=x2)                    # detright
-            np.subtract(x1, x2, out=y2)                    # det
-            np.sign(y2, out=y1)
-            out[start:stop] = y1
-            # stage A on squares, as in the scalar orient2d (bounds.ORIENT2D_A_SQUARED_4)
-            np.multiply(x1, x1, out=x1)
-            np.multiply(x2, x2, out=x2)
-            np.add(x1, x2, out=x1)
-            np.multiply(x1, ORIENT2D_A_SQUARED_4, out=x1)
-            np.multiply(y2, y2, out=y2)
-            # NaN and inf (invalid or overflowing input) compare False: undecided, validated later
-            undecided_mask = ~np.greater(y2, x1, out=np.empty(m, dtype=bool))
-            if undecided_mask.any():
-                undecided.append(np.flatnonzero(undecided_mask) + start)
-    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+            blocks = [arr[start:stop] for arr in coords]
+            factor = _chunk_scale(blocks) if prescale else 1.0
+            det, decided = _filter_chunk(filter_rows, blocks, factor)
+            if factor == 1.0 and not prescale and (stop - start) < 8 * np.count_nonzero(~decided):
+                # many rows deferred: if the chunk is far from unit scale, scale it and retry
+                factor = _chunk_scale(blocks)
+                if factor != 1.0:
+                    det, decided = _filter_chunk(filter_rows, blocks, factor)
+            np.sign(det, out=det)
+            out[start:stop] = np.where(decided, det, 0.0)
+            undecided = np.flatnonzero(~decided)
+            counts["A" if factor == 1.0 else "scaled"] += (stop - start) - undecided.size
+            # A chunk that deferred many rows, or needed scaling: scale the next one before
+            # filtering (large or tiny coordinates come in runs; easy input never pays)
+            prescale = factor != 1.0 or (stop - start) < 8 * undecided.size
+            if undecided.size:
+                pending.append(undecided + start)
+                waiting += undecided.size
+            # later stages in batches, in row order: bounded memory, and the first
+            # batch holding a non-finite row holds the lowest one
+            if waiting >= SLOW_BATCH_ROWS or (stop == n and waiting):
+                _later_stages(name, names, coords, np.concatenate(pending), out, counts)
+                pending, waiting = [], 0
+    if stats is not None:
+        for stage, count in counts.items():
+            stats.add(stage, count)
+    return out
 
+
+def _later_stages(name, names, coords, rows, out, counts):
+    """Decide ``rows`` (ascending indices the filter left) into ``out``: scaled filter,
+    orient2d's stage B, then the exact stage; non-finite rows raise ``ValueError``."""
+    _check_finite(f"{name}_signs", names, coords, rows)
+    block = np.concatenate([arr[rows] for arr in coords], axis=1)
+    signs, decided, scaled = _scaled_filter(name, block)
+    out[rows[decided]] = signs[decided]
+    counts["scaled"] += int(decided.sum())
+    rest = ~decided
+    rows, block, scaled = rows[rest], block[rest], scaled[rest]
+    if name == "orient2d" and rows.size:
+        # On the scaled rows, which are exact copies wherever stage B's range holds
+        # (every nonzero entry normal), except where a nonzero entry rounded to zero.
+        signs, decided = _orient2d_stage_b(scaled[:, 0:2], scaled[:, 2:4], scaled[:, 4:6])
+        decided &= ~np.any((scaled == 0) & (block != 0), axis=1)
+        out[rows[decided]] = signs[decided]
+        counts["B"] += int(decided.sum())
+        rows, block = rows[~decided], block[~decided]
+    if rows.size:
+        out[rows] = _exact_signs(name, block)
+        counts["exact"] += rows.size
+
+
+# --------------------------------------------------------------------------- orient2d stage B
 
 def _orient2d_stage_b(a, b, c):
     """Vectorized stage B on rows already known to be finite.
 
     Returns ``(signs, decided)``: signs valid where ``decided`` is True.  Rows
-    outside the float stages' safe range are never marked decided.
+    outside the float stages' safe range are never marked decided: inside it no
+    operation below overflows or underflows, so every two-diff and two-product
+    is exact and no inf or NaN arises; outside it NaN may, and ``decided`` is
+    False there whatever the comparisons say.
     """
     low, high = ORIENT2D_RANGE
     allc = np.concatenate([a, b, c], axis=1)
     mags = np.abs(allc)
     in_range = np.all((mags == 0) | ((mags >= 2.0 ** low) & (mags < 2.0 ** high)), axis=1)
     ax, ay, bx, by, cx, cy = (allc[:, j] for j in range(6))
-    with np.errstate(all="ignore"):
-        acx, acxt = two_diff(ax, cx)
-        bcx, bcxt = two_diff(bx, cx)
-        acy, acyt = two_diff(ay, cy)
-        bcy, bcyt = two_diff(by, cy)
-        l1, l0 = two_product(acx, bcy)
-        r1, r0 = two_product(acy, bcx)
-        # (l1 + l0) - (r1 + r0) as four nonoverlapping components, smallest first
-        i, x0 = two_diff(l0, r0)
-        j, mid = two_sum(l1, i)
-        i, x1 = two_diff(mid, r1)
-        x3, x2 = two_sum(j, i)
-        det = x0 + x1 + x2 + x3
-        errbound = ORIENT2D_B * (np.abs(l1) + np.abs(r1))
-        confident = np.abs(det) >= errbound
-        exact_diffs = (acxt == 0) & (bcxt == 0) & (acyt == 0) & (bcyt == 0)
-        # With exact differences the expansion is the determinant: its sign is
-        # that of its largest nonzero component.
-        top = np.where(x3 != 0, x3, np.where(x2 != 0, x2, np.where(x1 != 0, x1, x0)))
+    acx, acxt = two_diff(ax, cx)
+    bcx, bcxt = two_diff(bx, cx)
+    acy, acyt = two_diff(ay, cy)
+    bcy, bcyt = two_diff(by, cy)
+    l1, l0 = two_product(acx, bcy)
+    r1, r0 = two_product(acy, bcx)
+    # (l1 + l0) - (r1 + r0) as four nonoverlapping components, smallest first
+    i, x0 = two_diff(l0, r0)
+    j, mid = two_sum(l1, i)
+    i, x1 = two_diff(mid, r1)
+    x3, x2 = two_sum(j, i)
+    det = x0 + x1 + x2 + x3
+    errbound = ORIENT2D_B * (np.abs(l1) + np.abs(r1))
+    confident = np.abs(det) >= errbound
+    exact_diffs = (acxt == 0) & (bcxt == 0) & (acyt == 0) & (bcyt == 0)
+    # With exact differences the expansion is the determinant: its sign is
+    # that of its largest nonzero component.
+    top = np.where(x3 != 0, x3, np.where(x2 != 0, x2, np.where(x1 != 0, x1, x0)))
     decided = in_range & (confident | exact_diffs)
     # rows outside the range may hold NaN here; they are not decided, so zero them first
     signs = np.where(decided, np.where(confident, np.sign(det), np.sign(top)), 0.0).astype(np.int8)
     return signs, decided
 
 
+# --------------------------------------------------------------------------- public functions
+
 def orient2d_signs(a, b, c, *, stats: StageStats | None = None) -> np.ndarray:
     """Exact orient2d signs for rows of ``a``, ``b``, ``c`` (each shape (N, 2)).
 
     Returns int8 of shape (N,): +1 where (a[i], b[i], c[i]) turn
     counterclockwise, -1 clockwise, 0 collinear.  Raises ``ValueError`` when
-    shapes disagree, data are not numeric, or an entry is NaN or infinite
-    (naming the argument and row).  ``stats``, when given, accumulates how many
-    rows each stage decided.
+    shapes disagree, data are not numeric, an entry is NaN or infinite (naming
+    the argument and the lowest such row), or ``stats`` is not a
+    :class:`StageStats`.  ``stats``, when given, accumulates how many rows each
+    stage decided (only when the call succeeds).
     """
-    names = ("a", "b", "c")
-    (a, b, c), n = _prepare("orient2d_signs", names, (a, b, c), 2)
-    out = np.empty(n, dtype=np.int8)
-    rows = _orient2d_filter(a, b, c, out)
-    if stats is not None:
-        stats.add("A", n - rows.size)
-    if rows.size:
-        _check_finite("orient2d_signs", names, (a, b, c), rows)
-        sa, sb, sc = a[rows], b[rows], c[rows]
-        signs, decided = _orient2d_stage_b(sa, sb, sc)
-        out[rows[decided]] = signs[decided]
-        rest = ~decided
-        block = np.concatenate([sa[rest], sb[rest], sc[rest]], axis=1)
-        out[rows[rest]] = _exact_signs("orient2d", block)
-        if stats is not None:
-            stats.add("B", int(decided.sum()))
-            stats.add("exact", int(rest.sum()))
-    return out
-
-
-# --------------------------------------------------------------------------- incircle
-
-def _incircle_filter(a, b, c, d, out):
-    n = a.shape[0]
-    undecided = []
-    with np.errstate(all="ignore"):
-        for start in range(0, n, CHUNK_ROWS):
-            stop = min(start + CHUNK_ROWS, n)
-            dx = d[start:stop, 0]
-            dy = d[start:stop, 1]
-            adx = a[start:stop, 0] - dx
-            ady = a[start:stop, 1] - dy
-            bdx = b[start:stop, 0] - dx
-            bdy = b[start:stop, 1] - dy
-            cdx = c[start:stop, 0] - dx
-            cdy = c[start:stop, 1] - dy
-            alift = adx * adx
-            alift += ady * ady
-            blift = bdx * bdx
-            blift += bdy * bdy
-            clift = cdx * cdx
-            clift += cdy * cdy
-            det = bdx * cdy
-            det -= cdx * bdy
-            det *= alift
-            minor = cdx * ady
-            minor -= adx * cdy
-            minor *= blift
-            det += minor
-            np.multiply(adx, bdy, out=minor)
-            minor -= bdx * ady
-            minor *= clift
-            det += minor
-            # error bound from products of lifts (AM-GM, bounds.INCIRCLE_A_LIFTS)
-            bound = alift * blift
-            bound += blift * clift
-            bound += clift * alift
-            bound *= INCIRCLE_A_LIFTS
-            guard = alift + blift
-            guard += clift
-            guard *= 2.0 * UNDERFLOW_GUARD
-            guard += UNDERFLOW_GUARD
-            bound += guard
-            out[start:stop] = np.sign(det)
-            np.abs(det, out=det)
-            mask = det <= bound
-            mask |= np.isnan(det)
-            if mask.any():
-                undecided.append(np.flatnonzero(mask) + start)
-    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+    return _signs("orient2d", ("a", "b", "c"), (a, b, c), 2, stats)
 
 
 def incircle_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray:
@@ -329,41 +474,7 @@ def incircle_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
     counterclockwise), -1 outside, 0 on it.  Errors and ``stats`` as for
     :func:`orient2d_signs`.
     """
-    names = ("a", "b", "c", "d")
-    (a, b, c, d), n = _prepare("incircle_signs", names, (a, b, c, d), 2)
-    out = np.empty(n, dtype=np.int8)
-    rows = _incircle_filter(a, b, c, d, out)
-    if stats is not None:
-        stats.add("A", n - rows.size)
-    if rows.size:
-        _check_finite("incircle_signs", names, (a, b, c, d), rows)
-        block = np.concatenate([a[rows], b[rows], c[rows], d[rows]], axis=1)
-        out[rows] = _exact_signs("incircle", block)
-        if stats is not None:
-            stats.add("exact", rows.size)
-    return out
-
-
-# --------------------------------------------------------------------------- orient3d
-
-def _chunked_filter(terms, arrays, out):
-    """Run a generic stage-A ``terms`` function over row chunks of ``arrays``.
-
-    Writes the float signs to ``out`` and returns the indices of the rows the
-    filter could not decide (NaN and infinities included).
-    """
-    n = arrays[0].shape[0]
-    undecided = []
-    with np.errstate(all="ignore"):
-        for start in range(0, n, CHUNK_ROWS):
-            stop = min(start + CHUNK_ROWS, n)
-            columns = [arr[start:stop, j] for arr in arrays for j in range(arr.shape[1])]
-            det, errbound = terms(*columns)[:2]
-            out[start:stop] = np.sign(np.nan_to_num(det))
-            mask = ~(np.abs(det) > errbound)
-            if mask.any():
-                undecided.append(np.flatnonzero(mask) + start)
-    return np.concatenate(undecided) if undecided else np.zeros(0, dtype=np.int64)
+    return _signs("incircle", ("a", "b", "c", "d"), (a, b, c, d), 2, stats)
 
 
 def orient3d_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray:
@@ -373,22 +484,8 @@ def orient3d_signs(a, b, c, d, *, stats: StageStats | None = None) -> np.ndarray
     counterclockwise seen from above), -1 above, 0 coplanar.  Errors and
     ``stats`` as for :func:`orient2d_signs`.
     """
-    names = ("a", "b", "c", "d")
-    (a, b, c, d), n = _prepare("orient3d_signs", names, (a, b, c, d), 3)
-    out = np.empty(n, dtype=np.int8)
-    rows = _chunked_filter(orient3d_terms, (a, b, c, d), out)
-    if stats is not None:
-        stats.add("A", n - rows.size)
-    if rows.size:
-        _check_finite("orient3d_signs", names, (a, b, c, d), rows)
-        block = np.concatenate([a[rows], b[rows], c[rows], d[rows]], axis=1)
-        out[rows] = _exact_signs("orient3d", block)
-        if stats is not None:
-            stats.add("exact", rows.size)
-    return out
+    return _signs("orient3d", ("a", "b", "c", "d"), (a, b, c, d), 3, stats)
 
-
-# --------------------------------------------------------------------------- insphere
 
 def insphere_signs(a, b, c, d, e, *, stats: StageStats | None = None) -> np.ndarray:
     """Exact insphere signs for rows of ``a`` .. ``e`` (each (N, 3)).
@@ -397,16 +494,4 @@ def insphere_signs(a, b, c, d, e, *, stats: StageStats | None = None) -> np.ndar
     orient3d of those is positive (outside when it is negative), 0 on it.
     Errors and ``stats`` as for :func:`orient2d_signs`.
     """
-    names = ("a", "b", "c", "d", "e")
-    (a, b, c, d, e), n = _prepare("insphere_signs", names, (a, b, c, d, e), 3)
-    out = np.empty(n, dtype=np.int8)
-    rows = _chunked_filter(insphere_terms, (a, b, c, d, e), out)
-    if stats is not None:
-        stats.add("A", n - rows.size)
-    if rows.size:
-        _check_finite("insphere_signs", names, (a, b, c, d, e), rows)
-        block = np.concatenate([a[rows], b[rows], c[rows], d[rows], e[rows]], axis=1)
-        out[rows] = _exact_signs("insphere", block)
-        if stats is not None:
-            stats.add("exact", rows.size)
-    return out
+    return _signs("insphere", ("a", "b", "c", "d", "e"), (a, b, c, d, e), 3, stats)
