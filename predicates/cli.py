@@ -1,8 +1,10 @@
 """``circumspect conformance``: run the predicates conformance gate from the command line.
 
-Exit status: 0 when every case agrees with its exact sign, 1 on any mismatch,
-2 on a usage error (an ``--impl`` that cannot be imported or called, an
-unreadable corpus, a family the corpus does not have).
+Exit status: 0 when every case agrees with its exact sign, 1 on a wrong
+answer, 2 when the implementation or the corpus is unusable (an ``--impl``
+that cannot be imported, found or loaded, an unreadable corpus, a family the
+corpus does not have, a usage error), 3 when the implementation crashed or
+timed out on some case (never 1 for a crash).
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
+from pathlib import Path
 
 from . import conformance
 
@@ -21,11 +25,25 @@ examples:
   circumspect conformance --predicate incircle --family subnormal
   circumspect conformance --impl pyrobust_predicates:incircle
   circumspect conformance --impl pyrobust_predicates:orient2d --convention negated
+  circumspect conformance --impl exec:"./mypredicates --fast" --timeout 2 --junit gate.xml
+  circumspect conformance --impl ctypes:./libpredicates.so:orient2d --baseline ctypes:./old.so:orient2d
+  circumspect conformance --export conformance-export
 
---impl names a function taking the flat coordinates (orient2d: ax, ay, bx, by, cx, cy)
-and returning a number whose sign is the answer; the predicate is read from the
-function's name unless --predicate says it.  --convention negated flips the
-implementation's signs first (for libraries whose orient2d is positive clockwise).
+--impl is one of
+  MODULE:FUNCTION      a Python function taking the flat coordinates (orient2d: ax, ay,
+                       bx, by, cx, cy) and returning a number whose sign is the answer;
+  exec:"COMMAND ARGS"  a program reading request lines "orient2d 0x1p+0 0x0p+0 ..." (the
+                       name, then the coordinates as C99 hex floats) and writing one
+                       number per line; it must answer what it has read before reading on;
+  ctypes:LIB:SYMBOL    a shared-library function with predicates.c's calling convention,
+                       double orient2d(const double *pa, const double *pb, const double *pc),
+                       called from a child process (exactinit() first if the library has it).
+The predicate is read from the function's or symbol's name unless --predicate says it
+(exec: programs get every predicate).  --convention negated flips the implementation's
+signs first (for libraries whose orient2d is positive clockwise).
+
+exit status: 0 pass, 1 wrong answers, 2 unusable implementation or corpus,
+3 the implementation crashed or timed out.
 """
 
 
@@ -37,8 +55,21 @@ def register(subparsers) -> None:
                     "predicates or any implementation named module:function; print cases, mismatches "
                     "and stage statistics per predicate and family.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--impl", metavar="MODULE:FUNCTION",
-                        help="a third-party implementation to check (default: ours, scalar and vectorized)")
+    parser.add_argument("--impl", metavar="SPEC",
+                        help="the implementation to check: MODULE:FUNCTION, exec:\"COMMAND ARGS\" or "
+                             "ctypes:LIBRARY:SYMBOL (default: ours, scalar and vectorized)")
+    parser.add_argument("--baseline", metavar="SPEC",
+                        help="a second implementation run on the same cases: list every case where "
+                             "the two answer differently and which one is right")
+    parser.add_argument("--timeout", type=_positive_seconds, default=10.0, metavar="S",
+                        help="seconds an exec:/ctypes: implementation may take per case (default 10)")
+    parser.add_argument("--overall-timeout", type=_positive_seconds, metavar="S",
+                        help="seconds the whole exec:/ctypes: run may take (default: no limit)")
+    parser.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report (one test case per "
+                                                         "predicate and family)")
+    parser.add_argument("--export", metavar="DIR",
+                        help="write the corpus as JSON-lines files, MANIFEST.json and README.md into DIR "
+                             "and exit")
     parser.add_argument("--convention", choices=("shewchuk", "negated"), default="shewchuk",
                         help="sign convention of --impl (default: shewchuk)")
     parser.add_argument("--predicate", action="append", choices=conformance.PREDICATES, metavar="NAME",
@@ -62,13 +93,25 @@ def _non_negative(text: str) -> int:
     return value
 
 
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number of seconds, got {text!r}")
+    return value
+
+
 def _usage_error(message: str) -> int:
     print(f"circumspect conformance: error: {message}", file=sys.stderr)
     return 2
 
 
 def run_conformance(args) -> int:
-    """Carry out ``circumspect conformance``; return the exit status (0, 1 or 2)."""
+    """Carry out ``circumspect conformance``; return the exit status (0, 1, 2 or 3)."""
+    from .gate import adapters, report
+
     if args.impl is None and args.convention != "shewchuk":
         return _usage_error("--convention applies to --impl only (our predicates use Shewchuk's)")
     try:
@@ -76,25 +119,72 @@ def run_conformance(args) -> int:
     except conformance.CorpusError as exc:
         return _usage_error(str(exc))
     corpus_name = args.corpus or conformance._display(conformance.DEFAULT_CORPUS)
+    if args.export is not None:
+        return _export(cases, args)
     predicates = list(dict.fromkeys(args.predicate or ()))
     families = list(dict.fromkeys(args.family or ()))
     try:
+        candidate = baseline = None
         if args.impl is not None:
-            function = conformance.resolve_implementation(args.impl)
-            if not predicates:
-                predicates = list(conformance.infer_predicates(args.impl))
+            candidate = adapters.open_implementation(args.impl, predicates=predicates or None,
+                                                     timeout=args.timeout, overall_timeout=args.overall_timeout)
+            predicates = predicates or list(candidate.predicates)
+        if args.baseline is not None:
+            baseline = adapters.open_implementation(args.baseline, predicates=predicates or None,
+                                                    timeout=args.timeout, overall_timeout=args.overall_timeout)
+            predicates = predicates or list(baseline.predicates)
         selected = conformance.select_cases(cases, predicates or None, families or None)
     except ValueError as exc:
         return _usage_error(str(exc))
     if not selected:
         return _usage_error("no corpus case matches the chosen --predicate and --family")
-    if args.impl is None:
+    negated = args.convention == "negated"
+    start = time.perf_counter()
+    if candidate is None:
         result = conformance.check_ours(selected, corpus_name=corpus_name)
     else:
-        result = conformance.check_callable(selected, function, name=args.impl,
-                                            negated=args.convention == "negated", corpus_name=corpus_name)
+        result = conformance.check_implementation(selected, candidate, negated=negated, corpus_name=corpus_name)
+    seconds = time.perf_counter() - start
+    comparison = None
+    if baseline is not None:
+        # The baseline speaks the same convention; ours (no --impl) is compared on the scalar path.
+        if candidate is None:
+            import predicates as ours
+            candidate = adapters.CallableAdapter({p: getattr(ours, p) for p in conformance.PREDICATES},
+                                                 "circumspect predicates", "predicates", None)
+            result_for_diff = conformance.check_implementation(selected, candidate, corpus_name=corpus_name)
+        else:
+            result_for_diff = result
+        base = conformance.check_implementation(selected, baseline, negated=negated, corpus_name=corpus_name)
+        comparison = report.compare_results(result_for_diff, base)
+    if args.junit is not None:
+        try:
+            Path(args.junit).write_bytes(report.junit_xml(result, seconds=seconds))
+        except OSError as exc:
+            return _usage_error(f"--junit {args.junit}: cannot write: {exc.strerror or exc}")
     if args.format == "json":
-        print(json.dumps(result.to_dict(), indent=2))
+        data = result.to_dict()
+        if comparison is not None:
+            data["baseline"] = comparison.to_dict()
+        print(json.dumps(data, indent=2))
     else:
         print(result.format_text(show=args.show))
-    return 0 if result.ok else 1
+        if comparison is not None:
+            print()
+            print(comparison.format_text(show=max(args.show, 10)))
+    return result.exit_status
+
+
+def _export(cases, args) -> int:
+    from .gate import export
+
+    if args.impl or args.baseline or args.predicate or args.family or args.junit:
+        return _usage_error("--export writes the whole corpus; it takes no --impl, --baseline, --predicate, "
+                            "--family or --junit")
+    try:
+        files = export.write_export(cases, args.export)
+    except (OSError, ValueError) as exc:
+        return _usage_error(f"--export {args.export}: {getattr(exc, 'strerror', None) or exc}")
+    print(f"wrote {len(files)} files ({sum(len(d) for d in files.values())} bytes, {len(cases)} cases) "
+          f"to {args.export}")
+    return 0

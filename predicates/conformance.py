@@ -12,10 +12,13 @@ Two checks run it:
   its staged twin ``predicates.orient2d_stage``, which also tells which stage
   decided) and our vectorized ones (``predicates.orient2d_signs`` with
   :class:`predicates.StageStats`);
-- :func:`check_callable` runs any function that takes the flat coordinates
-  like ours and returns a number whose sign is the answer, optionally in the
-  negated convention.  An exception, a non-finite answer and an answer that is
-  not a real number each count as a mismatch of their own kind.
+- :func:`check_implementation` runs any implementation through its adapter
+  (``predicates.gate.adapters``: a Python callable, an ``exec:`` program, a
+  ``ctypes:`` library) and compares the signs it returns, optionally in the
+  negated convention; :func:`check_callable` is its shorthand for a Python
+  function.  An exception, a non-finite answer, an answer that is not a real
+  number, a malformed or missing answer line, a crash and a timeout each count
+  as a mismatch of their own kind.
 
 Both return a :class:`ConformanceResult`: per (predicate, family) counts of
 cases, mismatches and stage decisions, and every mismatch with a paste-ready
@@ -33,10 +36,13 @@ import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .gate import adapters as _adapters
+
 __all__ = [
     "PREDICATES", "FAMILIES", "MISMATCH_KINDS", "DEFAULT_CORPUS", "Case", "Mismatch", "GroupResult",
     "ConformanceResult", "CorpusError", "ImplementationError", "load_corpus", "select_cases",
-    "resolve_implementation", "infer_predicates", "check_ours", "check_callable",
+    "resolve_implementation", "infer_predicates", "check_ours", "check_callable", "check_implementation",
+    "EXIT_OK", "EXIT_MISMATCH", "EXIT_UNUSABLE", "EXIT_CRASHED",
 ]
 
 PREDICATES = ("orient2d", "incircle", "orient3d", "insphere")
@@ -44,7 +50,13 @@ ARITY = {"orient2d": 6, "incircle": 8, "orient3d": 12, "insphere": 15}
 DIM = {"orient2d": 2, "incircle": 2, "orient3d": 3, "insphere": 3}
 FAMILIES = ("near_collinear", "near_cocircular", "near_coplanar", "near_cospherical", "ulp_grid",
             "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent")
-MISMATCH_KINDS = ("wrong_sign", "non_finite", "bad_return", "exception")
+MISMATCH_KINDS = ("wrong_sign", "non_finite", "bad_return", "exception", "malformed", "missing", "crash",
+                  "timeout")
+# Kinds that mean the implementation died or hung rather than answered wrongly.
+CRASH_KINDS = ("crash", "timeout")
+# Exit statuses of the gate: pass, a wrong answer, an unusable implementation or
+# corpus, an implementation that crashed or timed out (never 1 for a crash).
+EXIT_OK, EXIT_MISMATCH, EXIT_UNUSABLE, EXIT_CRASHED = 0, 1, 2, 3
 SCALAR_STAGES = ("A", "B", "C", "D", "exact")
 VECTOR_STAGES = ("A", "B", "exact")
 DEFAULT_CORPUS = Path(__file__).resolve().parent / "data" / "conformance.json.gz"
@@ -54,9 +66,7 @@ class CorpusError(ValueError):
     """The corpus file is missing, unreadable or malformed."""
 
 
-class ImplementationError(ValueError):
-    """An implementation named ``module:function`` cannot be imported or called."""
-
+ImplementationError = _adapters.ImplementationError
 
 @dataclass(frozen=True)
 class Case:
@@ -147,6 +157,13 @@ class ConformanceResult:
     def cases(self) -> int:
         return sum(g.cases for g in self.groups)
 
+    @property
+    def exit_status(self) -> int:
+        """0 pass, 1 a wrong answer, 3 a crash or timeout (which outranks wrong answers)."""
+        if any(m.kind in CRASH_KINDS for m in self.mismatches):
+            return EXIT_CRASHED
+        return EXIT_MISMATCH if self.mismatches else EXIT_OK
+
     def mismatch_counts(self) -> dict[str, int]:
         """Mismatches per kind, over all paths."""
         counts = dict.fromkeys(MISMATCH_KINDS, 0)
@@ -157,7 +174,7 @@ class ConformanceResult:
     def to_dict(self) -> dict:
         """Everything, JSON-ready (every mismatch included)."""
         return {"implementation": self.implementation, "convention": self.convention, "corpus": self.corpus,
-                "paths": list(self.paths), "cases": self.cases, "ok": self.ok,
+                "paths": list(self.paths), "cases": self.cases, "ok": self.ok, "exit_status": self.exit_status,
                 "mismatch_count": len(self.mismatches), "mismatch_kinds": self.mismatch_counts(),
                 "groups": [g.to_dict() for g in self.groups],
                 "mismatches": [m.to_dict() for m in self.mismatches]}
@@ -197,17 +214,19 @@ class ConformanceResult:
             for m in self.mismatches:
                 kinds = per_group.setdefault((m.case.predicate, m.case.family), dict.fromkeys(MISMATCH_KINDS, 0))
                 kinds[m.kind] += 1
+            shown = [k for k in MISMATCH_KINDS
+                     if k in MISMATCH_KINDS[:4] or any(m.kind == k for m in self.mismatches)]
             head = (f"{'predicate':<9} {'family':<17} {'cases':>5}  {'mismatches':>10}  "
-                    + "  ".join(f"{k:>10}" for k in MISMATCH_KINDS))
+                    + "  ".join(f"{k:>10}" for k in shown))
             lines += [head, "-" * len(head)]
             for g in self.groups:
                 kinds = per_group.get((g.predicate, g.family), dict.fromkeys(MISMATCH_KINDS, 0))
                 lines.append(f"{g.predicate:<9} {g.family:<17} {g.cases:>5}  {sum(kinds.values()):>10}  "
-                             + "  ".join(f"{kinds[k]:>10}" for k in MISMATCH_KINDS))
+                             + "  ".join(f"{kinds[k]:>10}" for k in shown))
             lines.append("-" * len(head))
             totals = self.mismatch_counts()
             lines.append(f"{'total':<9} {'':<17} {self.cases:>5}  {len(self.mismatches):>10}  "
-                         + "  ".join(f"{totals[k]:>10}" for k in MISMATCH_KINDS))
+                         + "  ".join(f"{totals[k]:>10}" for k in shown))
         lines.append("")
         if self.ok:
             lines.append(f"PASS: all {self.cases} cases agree with the exact signs"
@@ -331,7 +350,8 @@ def _groups(cases):
 
 
 def _sign(value) -> int:
-    return (value > 0) - (value < 0)
+    # int() first: numpy scalars compare to numpy bools, which cannot be subtracted
+    return int(value > 0) - int(value < 0)
 
 
 # --------------------------------------------------------------------------- our predicates
@@ -445,6 +465,8 @@ def _judge(case, value, label, path, call, negated=False) -> Mismatch | None:
     """Compare one answer with the expected sign; return the mismatch or None."""
     if isinstance(value, Exception):
         return Mismatch(case, path, label, "exception", f"{type(value).__name__}: {value}", call)
+    if isinstance(value, _adapters.NoAnswer):
+        return Mismatch(case, path, label, value.kind, value.detail, call)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return Mismatch(case, path, label, "bad_return", f"{type(value).__name__} {value!r}", call)
     try:
@@ -471,20 +493,7 @@ def resolve_implementation(spec: str):
     if not isinstance(spec, str) or spec.count(":") != 1 or not all(spec.split(":")):
         raise ImplementationError(f"--impl {spec!r}: expected module:function, "
                                   f"e.g. pyrobust_predicates:orient2d")
-    module_name, attr_path = spec.split(":")
-    try:
-        target = importlib.import_module(module_name)
-    except Exception as exc:   # ImportError, or anything the module raises while importing
-        raise ImplementationError(f"--impl {spec!r}: cannot import module {module_name!r}: "
-                                  f"{type(exc).__name__}: {exc}") from exc
-    for part in attr_path.split("."):
-        try:
-            target = getattr(target, part)
-        except AttributeError as exc:
-            raise ImplementationError(f"--impl {spec!r}: {module_name!r} has no attribute {attr_path!r}") from exc
-    if not callable(target):
-        raise ImplementationError(f"--impl {spec!r}: {attr_path!r} is a {type(target).__name__}, not callable")
-    return target
+    return _adapters._import_callable(spec, *spec.split(":"))
 
 
 def infer_predicates(spec: str) -> tuple[str, ...]:
@@ -493,12 +502,7 @@ def infer_predicates(spec: str) -> tuple[str, ...]:
     Raises :class:`ImplementationError` when the name contains none or
     several of the predicate names.
     """
-    name = spec.rsplit(":", 1)[-1].rsplit(".", 1)[-1].lower()
-    found = tuple(p for p in PREDICATES if p in name)
-    if len(found) != 1:
-        raise ImplementationError(f"--impl {spec!r}: cannot tell which predicate it computes from its name; "
-                                  f"say so with --predicate (one of {', '.join(PREDICATES)})")
-    return found
+    return (_adapters.infer_predicate(spec, spec.rsplit(":", 1)[-1].rsplit(".", 1)[-1]),)
 
 
 def check_callable(cases, function, *, name: str, negated: bool = False,
@@ -513,25 +517,39 @@ def check_callable(cases, function, *, name: str, negated: bool = False,
     function computes: filter with :func:`select_cases` first.
     """
     module_name, _, attr = name.partition(":")
+    adapter = _adapters.CallableAdapter(dict.fromkeys(PREDICATES, function), name, module_name or None,
+                                        attr or None)
+    return check_implementation(cases, adapter, negated=negated, corpus_name=corpus_name)
+
+
+def check_implementation(cases, adapter, *, negated: bool = False,
+                         corpus_name: str | None = None) -> ConformanceResult:
+    """Run ``cases`` through an adapter (``predicates.gate.adapters``) and judge every answer.
+
+    The adapter returns one value or ``NoAnswer`` per case; a value counts by
+    its sign (flipped first with ``negated=True``), a ``NoAnswer`` as a
+    mismatch of its kind.  The result's path is the adapter's kind
+    (``callable``, ``exec``, ``ctypes``), its reproducers the adapter's.
+    """
+    cases = list(cases)
+    answers = adapter.answers(cases)
+    if len(answers) != len(cases):   # an adapter bug, not the implementation's
+        raise RuntimeError(f"adapter {adapter.name!r} returned {len(answers)} answers for {len(cases)} cases")
+    answer_of = {c.id: a for c, a in zip(cases, answers)}
     groups, mismatches = [], []
     for (predicate, family), members in _groups(cases).items():
         group = GroupResult(predicate, family, len(members))
         bad = 0
         for case in members:
-            call = (f"import {module_name}; {module_name}.{attr}({case.arguments()})" if attr
-                    else f"{name}({case.arguments()})")
-            try:
-                value = function(*case.coords)
-            except Exception as exc:   # a crash is a finding, reported like any mismatch
-                value = exc
-            found = _judge(case, value, name, "callable", call, negated=negated)
+            found = _judge(case, answer_of[case.id], adapter.name, adapter.kind, adapter.reproducer(case),
+                           negated=negated)
             if found:
                 bad += 1
                 mismatches.append(found)
-        group.mismatches["callable"] = bad
+        group.mismatches[adapter.kind] = bad
         groups.append(group)
-    return ConformanceResult(name, "negated" if negated else "shewchuk", corpus_name or "(given cases)",
-                             ("callable",), groups, mismatches)
+    return ConformanceResult(adapter.name, "negated" if negated else "shewchuk", corpus_name or "(given cases)",
+                             (adapter.kind,), groups, mismatches)
 
 
 def _display(path: Path) -> str:
