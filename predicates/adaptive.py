@@ -37,7 +37,8 @@ from .bounds import (
 )
 from .expansion import expansion_sum, two_diff, two_product, two_two_diff
 
-__all__ = ["orient2d", "incircle", "orient3d", "insphere", "orient3d_terms", "insphere_terms",
+__all__ = ["orient2d", "incircle", "orient3d", "insphere", "orient2d_terms", "incircle_terms",
+           "orient3d_terms", "insphere_terms",
            "orient2d_stage", "incircle_stage", "orient3d_stage", "insphere_stage",
            "stage_counts", "reset_stage_counts", "STAGES"]
 
@@ -155,14 +156,23 @@ def orient2d(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
     return _orient2d_slow(_given((ax, ay, bx, by, cx, cy) + extra))[0]
 
 
+def orient2d_terms(ax, ay, bx, by, cx, cy):
+    """Stage A of orient2d: ``(det, bound)``; the sign of ``det`` is proven when
+    ``det * det > bound`` (the squared form of bounds.ORIENT2D_A_SQUARED_4).
+
+    The same arithmetic as :func:`orient2d`'s fast path, which inlines it.
+    Works on floats and, elementwise, on numpy values.
+    """
+    detleft = (ax - cx) * (by - cy)
+    detright = (ay - cy) * (bx - cx)
+    return detleft - detright, ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright)
+
+
 def orient2d_stage(*args):
     """Like :func:`orient2d` but return ``(value, stage)``, the stage that decided."""
     values = check_scalars("orient2d", args)
-    ax, ay, bx, by, cx, cy = values
-    detleft = (ax - cx) * (by - cy)
-    detright = (ay - cy) * (bx - cx)
-    det = detleft - detright
-    if det * det > ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright):
+    det, bound = orient2d_terms(*values)
+    if det * det > bound:
         _COUNTS["orient2d"]["A"] += 1
         return det, "A"
     return _orient2d_slow(values)
@@ -264,9 +274,13 @@ def incircle_stage(*args):
     return _incircle_slow(values)
 
 
-def _incircle_filter(values):
-    """Stage A of incircle on validated floats: ``(det, "A")`` if decided, else ``(det, None)``."""
-    ax, ay, bx, by, cx, cy, dx, dy = values
+def incircle_terms(ax, ay, bx, by, cx, cy, dx, dy):
+    """Stage A of incircle: ``(det, errbound)``; the sign of ``det`` is proven when
+    ``det > errbound`` or ``-det > errbound`` (never true with a NaN or infinite bound).
+
+    The same arithmetic as :func:`incircle`'s fast path, which inlines it.
+    Works on floats and, elementwise, on numpy values.
+    """
     adx, bdx, cdx = ax - dx, bx - dx, cx - dx
     ady, bdy, cdy = ay - dy, by - dy, cy - dy
     alift = adx * adx + ady * ady
@@ -275,8 +289,13 @@ def _incircle_filter(values):
     det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
            + clift * (adx * bdy - bdx * ady))
     lifts = alift * (blift + clift) + blift * clift
-    errbound = (INCIRCLE_A_LIFTS_HALF * (lifts + lifts)
-                + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
+    return det, (INCIRCLE_A_LIFTS_HALF * (lifts + lifts)
+                 + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
+
+
+def _incircle_filter(values):
+    """Stage A of incircle on validated floats: ``(det, "A")`` if decided, else ``(det, None)``."""
+    det, errbound = incircle_terms(*values)
     if det > errbound or -det > errbound:
         return det, "A"
     return det, None
