@@ -87,7 +87,7 @@ def test_missing_triangles_is_unusable_input(tmp_path, capsys, mesh):
 
 @pytest.mark.parametrize("content, fragment", [
     ("0,0\n1,x\n", "line 2"),
-    ("0,0,0\n", "line 1"),
+    ("0,0,0,0\n", "line 1"),   # three columns are 3-D points (test_verify3d_cli.py)
 ])
 def test_malformed_point_file_is_unusable_input(tmp_path, capsys, content, fragment):
     (tmp_path / "p.csv").write_text(content)

@@ -33,8 +33,10 @@ def register(subparsers) -> None:
     p.add_argument("triangles", metavar="TRIANGLES", nargs="?", help="triangle file")
     p.add_argument("--format", choices=("text", "json"), default="text",
                    help="report format on standard output (default text)")
-    p.add_argument("--orientation", choices=("ccw", "cw", "auto"), default="ccw",
-                   help="required triangle orientation; auto accepts all-clockwise (default ccw)")
+    p.add_argument("--orientation", choices=("ccw", "cw", "auto", "positive", "negative"),
+                   default="ccw",
+                   help="required triangle orientation; auto accepts all-clockwise (default ccw); "
+                        "for 3-D points (tetrahedra) ccw means positive volume, cw negative")
     p.add_argument("--strict", action="store_true",
                    help="reject cocircular ties (accepted and counted by default)")
     p.add_argument("--max-failures", type=int, default=FAILURE_CAP, metavar="N",
@@ -73,6 +75,12 @@ def run(args) -> int:
     """Read the files, check, print the report; return the exit status."""
     if args.max_failures < 1:
         return _fail(f"--max-failures must be at least 1, got {args.max_failures}")
+    from predicates.pointio3d import point_dimension
+
+    if point_dimension(args.points) == 3:   # (N, 3) points: tetrahedra (verify/cli3d.py)
+        from .cli3d import run3d
+
+        return run3d(args, _fail)
     try:
         points = pointio.read_points(args.points, finite=False)
     except ValueError as exc:

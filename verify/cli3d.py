@@ -1,0 +1,42 @@
+"""``circumspect verify`` on 3-D input: (N, 3) point files and (M, 4) tetrahedra files
+(TetGen .node/.ele included).  Same options, report and exit statuses as in 2-D."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from predicates import pointio3d
+
+from .checker import check
+
+
+def run3d(args, fail) -> int:
+    """Read 3-D points and tetrahedra, check, print the report; return the exit status."""
+    if args.triangles is None:
+        return fail(f"{args.points} holds 3-D points: pass the tetrahedra file too (M rows of 4 "
+                    f"indices, e.g. TetGen's .ele); the verifier never tetrahedralizes")
+    if args.plot:
+        return fail("--plot draws 2-D triangulations only")
+    try:
+        points = pointio3d.read_points3(args.points, finite=False)
+        tets = pointio3d.read_tetrahedra(args.triangles)
+    except ValueError as exc:
+        return fail(str(exc))
+    orientation = {"ccw": "positive", "cw": "negative"}.get(args.orientation, args.orientation)
+    try:
+        report = check(points, tets.reshape(-1, 4), orientation=orientation, strict=args.strict,
+                       failure_cap=args.max_failures)
+    except ValueError as exc:
+        return fail(str(exc))
+    report.stats["files"] = {"points": args.points, "tetrahedra": args.triangles}
+    try:
+        if args.format == "json":
+            print(report.to_json())
+        else:
+            print(f"circumspect verify {args.points} {args.triangles}")
+            print(report.format_text())
+        sys.stdout.flush()
+    except BrokenPipeError:
+        sys.stdout = open(os.devnull, "w")   # noqa: SIM115
+    return 0 if report.ok else 1
