@@ -392,10 +392,12 @@ class _SortedSides:
     A side running from o to d in a triangle whose third vertex is c is the
     record (lo, hi, dir, opp) = (min(o, d), max(o, d), o > d, c).  Records
     are sorted lexicographically, so the two sides of an interior edge are
-    adjacent, the lo -> hi one (dir 0) first.  When 3 * bits(n) + 1 <= 64 the
-    record is packed into one uint64 and sorted with a single ``np.sort``
-    (an argsort of 6e6 keys costs twice as much); otherwise ``np.lexsort``
-    on the four fields.
+    adjacent, the lo -> hi one (dir 0) first.  Each record is packed into
+    one uint64 and sorted with ``np.sort`` (an argsort of 6e6 keys costs twice
+    as much).  When 3 * bits(n) + 1 exceeds 64 (n > 2**21), the top ``extra``
+    bits of lo do not fit: the records are then split into 2**extra buckets by
+    those bits (bucket order is lo order), each bucket packed without them and
+    sorted on its own.  Beyond 16 extra bits, ``np.lexsort`` on the fields.
     """
 
     def __init__(self, T, n):
@@ -403,36 +405,9 @@ class _SortedSides:
         vb = max(int(n - 1).bit_length(), 1)
         self.count = 3 * m
         cols = [T[:, j] for j in range(3)]   # strided views, no copies
-        if 3 * vb + 1 <= _PACKED_BITS:
-            self.packed = True
-            self.vb = vb
-            rec = np.empty(3 * m, dtype=np.uint64)
-            shift_lo, shift_hi, shift_dir = (np.uint64(2 * vb + 1), np.uint64(vb + 1),
-                                             np.uint64(vb))
-            for e in range(3):
-                o = cols[e].view(np.uint64)
-                d = cols[(e + 1) % 3].view(np.uint64)
-                c = cols[(e + 2) % 3].view(np.uint64)
-                out = rec[e * m:(e + 1) * m]
-                np.minimum(o, d, out=out)
-                out <<= shift_lo
-                tmp = np.maximum(o, d)
-                tmp <<= shift_hi
-                out |= tmp
-                np.greater(o, d, out=tmp, casting="unsafe")
-                tmp <<= shift_dir
-                out |= tmp
-                out |= c
-                del tmp
-            rec.sort()
-            self.rec = rec
-            self.new_edge = np.empty(3 * m, dtype=bool)
-            self.new_edge[0] = True
-            shift = np.uint64(vb + 1)
-            for start in range(0, 3 * m - 1, 8 * CHUNK):
-                stop = min(start + 8 * CHUNK, 3 * m - 1)
-                np.not_equal(rec[start + 1:stop + 1] >> shift, rec[start:stop] >> shift,
-                             out=self.new_edge[start + 1:stop + 1])
+        extra = max(0, 3 * vb + 1 - _PACKED_BITS)
+        if extra <= min(vb, 16):
+            self._pack(cols, m, vb, extra)
         else:
             self.packed = False
             o = np.concatenate(cols)
@@ -445,6 +420,58 @@ class _SortedSides:
             self.new_edge[0] = True
             self.new_edge[1:] = ((self.fields[0][1:] != self.fields[0][:-1])
                                  | (self.fields[1][1:] != self.fields[1][:-1]))
+
+    def _pack(self, cols, m, vb, extra):
+        self.packed = True
+        self.vb = vb
+        self.low_bits = vb - extra              # bits of lo kept in the record
+        rec = np.empty(3 * m, dtype=np.uint64)
+        bucket = np.empty(3 * m, dtype=np.uint16) if extra else None
+        shift_lo, shift_hi, shift_dir = (np.uint64(2 * vb + 1), np.uint64(vb + 1), np.uint64(vb))
+        low_mask = np.uint64((1 << self.low_bits) - 1)
+        for e in range(3):
+            o = cols[e].view(np.uint64)
+            d = cols[(e + 1) % 3].view(np.uint64)
+            c = cols[(e + 2) % 3].view(np.uint64)
+            out = rec[e * m:(e + 1) * m]
+            np.minimum(o, d, out=out)
+            if extra:
+                np.right_shift(out, np.uint64(self.low_bits), out=bucket[e * m:(e + 1) * m],
+                               casting="unsafe")
+                out &= low_mask
+            out <<= shift_lo
+            tmp = np.maximum(o, d)
+            tmp <<= shift_hi
+            out |= tmp
+            np.greater(o, d, out=tmp, casting="unsafe")
+            tmp <<= shift_dir
+            out |= tmp
+            out |= c
+            del tmp
+        if extra:
+            counts = np.bincount(bucket, minlength=1 << extra)
+            self.bucket_starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+            grouped = np.empty_like(rec)
+            for b in np.flatnonzero(counts):
+                lo_at = int(self.bucket_starts[b])
+                part = grouped[lo_at:lo_at + int(counts[b])]
+                part[:] = rec[bucket == b]
+                part.sort()
+            rec = grouped
+            del bucket
+        else:
+            rec.sort()
+            self.bucket_starts = None
+        self.rec = rec
+        self.new_edge = np.empty(3 * m, dtype=bool)
+        self.new_edge[0] = True
+        shift = np.uint64(vb + 1)
+        for start in range(0, 3 * m - 1, 8 * CHUNK):
+            stop = min(start + 8 * CHUNK, 3 * m - 1)
+            np.not_equal(rec[start + 1:stop + 1] >> shift, rec[start:stop] >> shift,
+                         out=self.new_edge[start + 1:stop + 1])
+        if self.bucket_starts is not None:     # a new bucket is a new lo, hence a new edge
+            self.new_edge[self.bucket_starts[self.bucket_starts < 3 * m]] = True
 
     def get(self, at, fields=("lo", "hi", "dir", "opp")):
         """The named fields of the records at sorted positions ``at``, as int64 arrays."""
@@ -459,6 +486,9 @@ class _SortedSides:
         for f in fields:
             if f == "lo":
                 v = r >> np.uint64(2 * vb + 1)
+                if self.bucket_starts is not None:
+                    b = np.searchsorted(self.bucket_starts, at, side="right") - 1
+                    v |= b.astype(np.uint64) << np.uint64(self.low_bits)
             elif f == "hi":
                 v = r >> np.uint64(vb + 1)
                 v &= mask
