@@ -15,8 +15,10 @@ allocated during ``verify.check``, inputs excluded.  The process's peak
 resident size (``ru_maxrss``, Triangle's build and the inputs included) is
 printed too.
 
-Run ``python benchmarks/bench_verify.py`` (1e6 points, 3 repeats) or
-``--quick`` (1e5 points, 1 repeat); ``--scipy`` adds scipy's build time.
+Run ``python benchmarks/bench_verify.py`` (1e6 points, 3 repeats, then 4e6
+points once: issue 8's target is the same 1.5x above 2**21 points, where the
+side records no longer fit one packed sort) or ``--quick`` (1e5 points, 1
+repeat); ``--scipy`` adds scipy's build time.
 """
 
 from __future__ import annotations
@@ -126,6 +128,8 @@ def main(argv=None) -> int:
     """Run the benchmark and print its table; return 0 (2 on a usage error)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=1_000_000, help="number of random points")
+    parser.add_argument("--large", type=int, default=4_000_000,
+                        help="a second, larger run (issue 8: no slowdown past 2**21 points; 0 skips it)")
     parser.add_argument("--repeat", type=int, default=3, help="interleaved repetitions (best kept)")
     parser.add_argument("--seed", type=int, default=20240611, help="random seed of the points")
     parser.add_argument("--quick", action="store_true", help="1e5 points, one repetition")
@@ -136,12 +140,17 @@ def main(argv=None) -> int:
     except SystemExit as exc:
         return int(exc.code or 0)
     if args.quick:
-        args.points, args.repeat = 100_000, 1
+        args.points, args.repeat, args.large = 100_000, 1, 0
     if args.points < 3 or args.repeat < 1:
         print("bench_verify: --points must be >= 3 and --repeat >= 1", file=sys.stderr)
         return 2
     best, facts = measure(args.points, args.repeat, args.seed, with_scipy=args.scipy)
     print(format_table(best, facts))
+    if args.large:
+        # above 2**21 points the side records need buckets (verify/checker.py, _SortedSides)
+        print()
+        best, facts = measure(args.large, max(1, args.repeat - 2), args.seed)
+        print(format_table(best, facts))
     return 0
 
 
