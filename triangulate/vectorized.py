@@ -47,20 +47,24 @@ import numpy as np
 
 import predicates
 
+from .incremental import hilbert_index
+
 __all__ = ["build", "extract", "strict_hull", "perturbed_incircle_signs"]
 
 _signs_orient = predicates.orient2d_signs
 _signs_incircle = predicates.incircle_signs
 _NEXT = np.array([1, 2, 0])
+_FIRST_BATCH = 4096      # points of the first batch (located in the ear triangulation)
+_BATCH_GROWTH = 2.0      # each later batch: this many times the points inserted so far
 _PREV = np.array([2, 0, 1])
 
 
 def _orient(P, a, b, c):
     """Exact orient2d signs (int8) of rank triples a, b, c (int arrays)."""
-    return _signs_orient(P[a], P[b], P[c])
+    return _signs_orient(P.take(a, axis=0), P.take(b, axis=0), P.take(c, axis=0))
 
 
-def perturbed_incircle_signs(P, a, b, c, d) -> np.ndarray:
+def perturbed_incircle_signs(P, a, b, c, d, rank=None) -> np.ndarray:
     """Signs of the symbolically perturbed InCircle of rank rows (a, b, c, d), in batch.
 
     The same decision as ``_common.incircle_sign`` row by row: the exact sign of
@@ -68,17 +72,19 @@ def perturbed_incircle_signs(P, a, b, c, d) -> np.ndarray:
     of the highest-ranked point (``-orient(a, b, c)`` = -1 when it is d,
     ``orient(b, c, d)`` when a, ``-orient(a, c, d)`` when b, ``orient(a, b, d)``
     when c).  Precondition: each (a, b, c) is counterclockwise and the four ranks
-    of a row are distinct.  Raises ``RuntimeError`` if a deciding cofactor is
+    of a row are distinct.  ``rank``, when given, maps the labels a, b, c, d (rows of
+    P) to their lexicographic ranks; by default the labels are the ranks.  Raises ``RuntimeError`` if a deciding cofactor is
     zero, which the precondition rules out.
     """
-    s = _signs_incircle(P[a], P[b], P[c], P[d])
+    s = _signs_incircle(P.take(a, axis=0), P.take(b, axis=0), P.take(c, axis=0), P.take(d, axis=0))
     zero = np.flatnonzero(s == 0)
     if zero.size:
         za, zb, zc, zd = a[zero], b[zero], c[zero], d[zero]
-        top = np.maximum(np.maximum(za, zb), np.maximum(zc, zd))
+        ra, rb, rc, rd = (x if rank is None else rank.take(x) for x in (za, zb, zc, zd))
+        top = np.maximum(np.maximum(ra, rb), np.maximum(rc, rd))
         out = np.full(zero.size, -1, dtype=np.int8)          # top == d
         # cofactor rows: top a -> +orient(b, c, d); b -> -orient(a, c, d); c -> +orient(a, b, d)
-        on_a, on_b, on_c = top == za, top == zb, top == zc
+        on_a, on_b, on_c = top == ra, top == rb, top == rc
         rest = on_a | on_b | on_c
         if rest.any():
             first = np.where(on_a, zb, za)[rest]
@@ -171,31 +177,47 @@ def _twins(V: np.ndarray) -> np.ndarray:
     return np.where(found, order[pos], -1).astype(np.int64)
 
 
-def _descend(P, V, W, start: int, q: np.ndarray) -> np.ndarray:
-    """Triangle (closed) containing each point q, found by walking across any edge that
-    has q strictly on its right, from triangle ``start``.  Terminates on the ear
-    triangulation, whose dual is a tree: each step enters the side of a chord that
-    contains q."""
-    loc = np.full(len(q), start, dtype=np.int64)
+def _walk(P, F, W, start, q) -> np.ndarray:
+    """Triangle (closed) containing each point q, found by walking from triangle
+    ``start[i]`` across any edge that has q strictly on its right.
+
+    Terminates on the ear triangulation (its dual is a tree and each step enters the
+    side of a chord that contains q) and on a (perturbed) Delaunay triangulation,
+    where the "in front of" relation seen from q is acyclic (Edelsbrunner 1990).
+    Every q lies in the hull, so no step leaves it.
+    """
+    loc = np.array(start, dtype=np.int64)
     active = np.arange(len(q))
     steps = 0
     while active.size:
-        t = loc[active]
-        p = q[active]
-        moved = np.zeros(active.size, dtype=bool)
+        t = loc.take(active)
+        p = q.take(active)
+        base = 3 * t
         nxt = t.copy()
-        for i in range(3):
-            s = _orient(P, V[t, i], V[t, (i + 1) % 3], p)
-            go = (s < 0) & ~moved
-            nxt[go] = W[3 * t[go] + i] // 3
+        moved = np.zeros(active.size, dtype=bool)
+        v0, v1, v2 = F.take(base), F.take(base + 1), F.take(base + 2)
+        for i, (x, y) in enumerate(((v0, v1), (v1, v2), (v2, v0))):
+            go = (_orient(P, x, y, p) < 0) & ~moved
+            nxt[go] = W.take(base[go] + i) // 3
             moved |= go
         loc[active] = nxt
         active = active[moved]
         steps += 1
-        if steps > 4 * len(V) + 8:
+        if steps > len(W) + 8:
             raise RuntimeError("triangulate: point location did not terminate; "
                                "this is a bug, please report it with the input")
     return loc
+
+
+def _hilbert_keys(P) -> np.ndarray:
+    """Position of each point along a Hilbert curve of its (x rank, y rank) cell: no
+    arithmetic on coordinates, so any magnitude is fine."""
+    n = len(P)
+    y_order = np.lexsort((P[:, 0], P[:, 1]))
+    y_rank = np.empty(n, dtype=np.int64)
+    y_rank[y_order] = np.arange(n)
+    cells = 1 << 16
+    return hilbert_index((np.arange(n, dtype=np.int64) * cells) // n, (y_rank * cells) // n, 16)
 
 
 # --------------------------------------------------------------------------- the mesh
@@ -206,12 +228,16 @@ class _Mesh:
     def __init__(self, P, n_tri_max):
         self.P = P
         self.V = np.zeros((n_tri_max, 3), dtype=np.int64)
+        self.F = self.V.reshape(-1)         # flat view: vertex of half-edge h is F[h]
+        self.stamp = np.zeros(3 * n_tri_max, dtype=np.int64)
         self.W = np.full(3 * n_tri_max, -1, dtype=np.int64)
         self.move = np.arange(3 * n_tri_max, dtype=np.int64)
         self.best = np.full(n_tri_max, -1, dtype=np.int64)
         self.mark = np.full(n_tri_max, -1, dtype=np.int64)
         self.m = 0
         self.rounds = 0
+        self.batches = 0
+        self.vtri = np.zeros(len(P), dtype=np.int64)   # a triangle at each inserted vertex
         self.flips = 0
         self.flip_passes = 0
 
@@ -232,7 +258,9 @@ class _Mesh:
         nh = newh[ext]
         tw = W[old]                       # gathered before any write
         move[old] = nh
-        self.V[slots] = verts
+        flat = verts.ravel()
+        self.F[newh.ravel()] = flat
+        self.vtri[flat] = np.repeat(slots, 3)
         W[newh[~ext]] = internal[~ext]
         has = tw >= 0
         mt = np.where(has, move[np.where(has, tw, 0)], -1)
@@ -248,42 +276,101 @@ def build(P, *, seed: int = 0):
     their twin half-edges, and a dict of counts (rounds, flips, flip passes)."""
     n = len(P)
     P = np.ascontiguousarray(P, dtype=np.float64)
-    hull = strict_hull(P)
+    hull_ranks = strict_hull(P)
+    # Internally a point's label is its position along a Hilbert curve, so that
+    # nearby points, and the triangles made from them, sit nearby in memory (the
+    # gathers and scatters below are memory-bound); ranks decide the perturbation.
+    rank = np.argsort(_hilbert_keys(P), kind="stable")
+    label = np.empty(n, dtype=np.int64)
+    label[rank] = np.arange(n)
+    P = P[rank]
+    hull = label[hull_ranks]
     mesh = _Mesh(P, 2 * n)
+    mesh.rank = rank
     V, W = mesh.V, mesh.W
     init = _ears(hull)
     m = len(init)
     V[:m] = init
     W[:3 * m] = _twins(init)
     mesh.m = m
+    mesh.vtri[V[:m].ravel()] = np.repeat(np.arange(m), 3)
     is_corner = np.zeros(n, dtype=bool)
     is_corner[hull] = True
-    rng = np.random.default_rng(seed)
-    pend = rng.permutation(np.flatnonzero(~is_corner)).astype(np.int64)
-    ploc = _descend(P, V, W, m - 1, pend) if pend.size else pend.copy()
+    rest = np.random.default_rng(seed).permutation(np.flatnonzero(~is_corner)).astype(np.int64)
+    # Batches of geometrically growing size (a BRIO without the bias): each is located
+    # by a walk from a triangle at the previously inserted point nearest along the
+    # Hilbert curve (labels are curve positions), then inserted in rounds.
+    inserted = np.sort(hull)
     dirty = np.arange(3 * m, dtype=np.int64)
-    while True:
-        mesh.m = m
-        dirty = _flip_all(mesh, dirty, pend, ploc)
-        if not pend.size:
-            break
-        m, pend, ploc, dirty = _insert_round(mesh, m, pend, ploc)
-        mesh.rounds += 1
-    stats = {"rounds": mesh.rounds, "flips": mesh.flips, "flip_passes": mesh.flip_passes,
+    mesh.m = m
+    _flip_all(mesh, dirty, rest[:0], rest[:0])
+    done = 0
+    first = True
+    while done < rest.size:
+        size = max(_FIRST_BATCH, int(_BATCH_GROWTH * (done + len(hull))))
+        pend = np.sort(rest[done:done + size])
+        done += pend.size
+        if first:
+            ploc = _walk(P, mesh.F, W, np.full(pend.size, m - 1), pend)
+            first = False
+        else:
+            near = np.searchsorted(inserted, pend).clip(0, inserted.size - 1)
+            ploc = _walk(P, mesh.F, W, mesh.vtri[inserted[near]], pend)
+        batch = pend
+        _renumber(mesh, m)
+        ploc = mesh.renumbered(ploc)
+        while pend.size:
+            m, pend, ploc, dirty = _insert_round(mesh, m, pend, ploc)
+            mesh.rounds += 1
+            mesh.m = m
+            _flip_all(mesh, dirty, pend, ploc)
+        inserted = np.sort(np.concatenate([inserted, batch]))
+        mesh.batches += 1
+    stats = {"batches": mesh.batches, "rounds": mesh.rounds, "flips": mesh.flips,
+             "flip_passes": mesh.flip_passes,
              "hull_corners": len(hull)}
-    return V[:m].copy(), W[:3 * m].copy(), stats
+    return rank[V[:m]], W[:3 * m].copy(), stats
+
+
+def _renumber(mesh, m):
+    """Reorder the triangles by their smallest vertex label (a Hilbert position), so
+    that triangles near in the plane are near in memory; twins, ``vtri`` follow.
+    ``mesh.renumbered`` then maps old triangle ids to new ones."""
+    F, W = mesh.F, mesh.W
+    key = np.minimum(np.minimum(F[0:3 * m:3], F[1:3 * m:3]), F[2:3 * m:3])
+    order = np.argsort(key, kind="stable")
+    inv = np.empty(m, dtype=np.int64)
+    inv[order] = np.arange(m)
+    mesh.V[:m] = mesh.V[:m].take(order, axis=0)
+    tw = W[:3 * m].reshape(m, 3).take(order, axis=0)
+    has = tw >= 0
+    W[:3 * m] = np.where(has, 3 * inv.take(np.where(has, tw, 0) // 3) + tw % 3, -1).ravel()
+    mesh.vtri = inv.take(np.minimum(mesh.vtri, m - 1))
+    mesh.renumbered = inv.take
 
 
 def _insert_round(mesh, m, pend, ploc):
     """One round of insertions: every triangle with uninserted points claims one; claims
     that do not conflict split their triangles.  Returns the new (m, pend, ploc, dirty)."""
     P, V, W, best = mesh.P, mesh.V, mesh.W, mesh.best
+    # One point per triangle: the one with the largest hash of its label (a
+    # pseudo-random pick; the result does not depend on it).
+    prio = pend.astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15)   # Fibonacci hashing
+    prio = (prio >> np.uint64(1)).astype(np.int64)
+    top = np.full(m, -1, dtype=np.int64)
+    np.maximum.at(top, ploc, prio)
     owner = np.full(m, -1, dtype=np.int64)
-    owner[ploc] = np.arange(pend.size)                    # one (the last) point per triangle
+    pick = np.flatnonzero(prio == top.take(ploc))
+    owner[ploc.take(pick)] = pick
     ct = np.flatnonzero(owner >= 0)
     ci = owner[ct]
+    # claims in the order of their points (Hilbert order): new triangles are laid out
+    # near their neighbours in memory
+    by_point = np.argsort(ci, kind="stable")
+    ct, ci = ct[by_point], ci[by_point]
     cp = pend[ci]
-    a, b, c = V[ct, 0], V[ct, 1], V[ct, 2]
+    F = mesh.F
+    a, b, c = F.take(3 * ct), F.take(3 * ct + 1), F.take(3 * ct + 2)
     s0 = _orient(P, a, b, cp)
     s1 = _orient(P, b, c, cp)
     s2 = _orient(P, c, a, cp)
@@ -317,12 +404,12 @@ def _insert_round(mesh, m, pend, ploc):
     p_e = cp[side]
     g_e = g[side]
     u_e = u[side]
-    ea = V[t_e, e_e]
-    eb = V[t_e, _NEXT[e_e]]
-    ec = V[t_e, _PREV[e_e]]
+    ea = F.take(3 * t_e + e_e)
+    eb = F.take(3 * t_e + _NEXT[e_e])
+    ec = F.take(3 * t_e + _PREV[e_e])
     has_u = u_e >= 0
     j_e = np.where(has_u, g_e % 3, 0)
-    ed = np.where(has_u, V[np.maximum(u_e, 0), _PREV[j_e]], -1)
+    ed = np.where(has_u, F.take(3 * np.maximum(u_e, 0) + _PREV[j_e]), -1)
     ke = t_e.size
     # slots: (b, c, p) in t, (c, a, p) new; (a, d, p) in u, (d, b, p) new
     s_ca = m + np.arange(ke)
@@ -401,8 +488,8 @@ def _insert_round(mesh, m, pend, ploc):
             ti = t[i1]
             qi = q[i1]
             pi = p[i1]
-            va = V[ti, 0]
-            vb = V[ti, 1]
+            va = F.take(3 * ti)
+            vb = F.take(3 * ti + 1)
             sa = _orient(P, pi, va, qi)
             sb = _orient(P, pi, vb, qi)
             in0 = (sa >= 0) & (sb <= 0)
@@ -412,7 +499,7 @@ def _insert_round(mesh, m, pend, ploc):
             out = np.where(in0, ti, c2)
             rest = np.flatnonzero(~in0 & (sb >= 0))
             if rest.size:
-                sc = _orient(P, pi[rest], V[c1[rest], 1], qi[rest])
+                sc = _orient(P, pi[rest], F.take(3 * c1[rest] + 1), qi[rest])
                 out[rest] = np.where(sc <= 0, c1[rest], c2[rest])
             res[i1] = out
         # edge split, t side: (b, c, p) in t, (c, a, p) beyond the segment p-c
@@ -421,7 +508,7 @@ def _insert_round(mesh, m, pend, ploc):
             ti = t[i2]
             qi = q[i2]
             pi = p[i2]
-            apex = V[ti, 1]                  # (b, c, p) -> c ; (a, d, p) -> d
+            apex = F.take(3 * ti + 1)                 # (b, c, p) -> c ; (a, d, p) -> d
             s = _orient(P, pi, apex, qi)
             other = W[3 * ti + 1] // 3       # c->p twin in (c, a, p); d->p twin in (d, b, p)
             res[i2] = np.where(s <= 0, ti, other)
@@ -439,21 +526,25 @@ def _link_edges(t_in, n1, n2, t_e, s_ca, s_ad, s_db):
 def _flip_all(mesh, dirty, pend, ploc):
     """Flip illegal edges among ``dirty`` half-edges (and those flips expose) in
     conflict-free passes until every edge is locally Delaunay; relocates points."""
-    P, V, W, best = mesh.P, mesh.V, mesh.W, mesh.best
+    P, F, W, best, stamp = mesh.P, mesh.F, mesh.W, mesh.best, mesh.stamp
     while dirty.size:
-        g = W[dirty]
+        g = W.take(dirty)
         inner = g >= 0
-        e = np.unique(np.minimum(dirty[inner], g[inner]))
-        g = W[e]
+        e = np.minimum(dirty[inner], g[inner])
+        # drop repeated edges (last writer wins; no sort)
+        order = np.arange(e.size)
+        stamp[e] = order
+        e = e[stamp.take(e) == order]
+        g = W.take(e)
         t = e // 3
         i = e % 3
         u = g // 3
         j = g % 3
-        a = V[t, i]
-        b = V[t, _NEXT[i]]
-        c = V[t, _PREV[i]]
-        d = V[u, _PREV[j]]
-        bad = perturbed_incircle_signs(P, a, b, c, d) > 0
+        a = F.take(e)
+        b = F.take(3 * t + _NEXT.take(i))
+        c = F.take(3 * t + _PREV.take(i))
+        d = F.take(3 * u + _PREV.take(j))
+        bad = perturbed_incircle_signs(P, a, b, c, d, mesh.rank) > 0
         if not bad.any():
             break
         mesh.flip_passes += 1
@@ -489,7 +580,7 @@ def _flip_all(mesh, dirty, pend, ploc):
                 first = np.where(is_first, tt, tg >> 1)
                 second = np.where(is_first, tg >> 1, tt)
                 # (c, a, d) lies left of its half-edge d->c (slot 2)
-                s = _orient(P, V[first, 2], V[first, 0], pend[moving])
+                s = _orient(P, F.take(3 * first + 2), F.take(3 * first), pend[moving])
                 ploc[moving] = np.where(s >= 0, first, second)
             mark[t] = -1
             mark[u] = -1
