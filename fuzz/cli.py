@@ -94,7 +94,9 @@ def register(subparsers) -> None:
         "fuzz-predicates", help="compare a predicate implementation's signs with predicates.exact",
         description="Evaluate module:function on adversarial argument tuples and compare its signs with "
                     "the exact ones; store mismatches; exit 1 on any.")
-    q.add_argument("--impl", required=True, help="module:function, e.g. pyrobust_predicates:incircle")
+    q.add_argument("--impl", required=True,
+                   help="module:function (e.g. pyrobust_predicates:incircle), exec:\"COMMAND ARGS\" or "
+                        "ctypes:LIBRARY:SYMBOL, as for circumspect conformance")
     q.add_argument("--predicate", required=True, choices=sorted(PREDICATE_ARITY))
     q.add_argument("--convention", choices=("shewchuk", "negated"), default="shewchuk",
                    help="'negated' when impl returns the opposite sign of Shewchuk's convention")
@@ -103,6 +105,10 @@ def register(subparsers) -> None:
     q.add_argument("--families", type=_families(PREDICATE_FAMILIES), action="extend",
                    help=f"comma-separated (default all: {', '.join(PREDICATE_FAMILIES)})")
     q.add_argument("--corpus", help="directory to store mismatches in")
+    q.add_argument("--workers", type=_int_at_least(1), default=1,
+                   help="blocks answered at once, each in a child process (default 1: module:function in-process)")
+    q.add_argument("--timeout", type=_positive_float, default=10.0,
+                   help="seconds an exec:/ctypes: (or --workers) implementation may take per case (default 10)")
     q.add_argument("--quiet", action="store_true", help="no progress bar")
     q.set_defaults(func=_cmd_fuzz_predicates)
 
@@ -147,7 +153,7 @@ def _cmd_fuzz_predicates(args) -> int:
     try:
         result = fuzz_predicates(args.impl, args.predicate, cases=args.cases, seed=args.seed,
                                  convention=args.convention, families=families, corpus=args.corpus,
-                                 quiet=args.quiet)
+                                 quiet=args.quiet, workers=args.workers, timeout=args.timeout)
     except ValueError as exc:
         return _usage_error(str(exc))
     return result.exit_status

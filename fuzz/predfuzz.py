@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from . import corpus as _corpus
+from .predfeed import BlockAnswers, block_feed, is_adapter_spec, open_adapter
 from .shrink import round_to_bits
 from .strategies import PREDICATE_ARITY, PREDICATE_FAMILIES, generate_predicate_args
 
@@ -77,8 +78,9 @@ def classify(function, exact, args, *, negated: bool) -> tuple[str | None, int, 
 
 def judge_predicate_case(impl: str, predicate: str, args, *, negated: bool = False):
     """Re-check one stored case: None if ``impl`` now agrees with the exact sign, else ``(exact, got)``."""
-    kind, expected, got = classify(resolve_impl(impl), _exact(predicate), [float(a) for a in args],
-                                   negated=negated)
+    function = (BlockAnswers(open_adapter(impl, predicate, timeout=10.0), predicate) if is_adapter_spec(impl)
+                else resolve_impl(impl))
+    kind, expected, got = classify(function, _exact(predicate), [float(a) for a in args], negated=negated)
     return None if kind is None else (expected, got)
 
 
@@ -119,12 +121,18 @@ def _simplify_args(function, exact, args, kind, *, negated, seconds=2.0):
 
 def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int = 0,
                     convention: str = "shewchuk", families=PREDICATE_FAMILIES, corpus=None,
-                    quiet: bool = False, progress: bool | None = None, out=None) -> PredicateResult:
+                    quiet: bool = False, progress: bool | None = None, out=None,
+                    workers: int = 1, timeout: float = 10.0) -> PredicateResult:
     """Compare ``impl`` with ``predicates.exact.<predicate>`` on ``cases`` adversarial argument tuples.
 
     Families run in rotation, in blocks; each new mismatch signature is stored
     in ``corpus`` (a directory) when given.  Prints a family x kind table to
-    ``out``.  Raises ``ValueError`` for a bad impl, predicate, convention, family or count.
+    ``out``.  ``impl`` may also be an ``exec:``/``ctypes:`` spec of the
+    conformance gate; those, and every impl when ``workers > 1``, are answered
+    a block at a time in child processes, ``workers`` blocks at once, each
+    answer within ``timeout`` seconds (``fuzz.predfeed``; the counts do not
+    depend on ``workers``).  Raises ``ValueError`` for a bad impl, predicate,
+    convention, family, count, worker count or timeout.
     """
     from tqdm import tqdm
 
@@ -139,7 +147,12 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
     for family in families:
         if family not in PREDICATE_FAMILIES:
             raise ValueError(f"unknown predicate family {family!r}; choose from {', '.join(PREDICATE_FAMILIES)}")
-    function = resolve_impl(impl)
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if not (isinstance(timeout, (int, float)) and 0 < timeout < math.inf):
+        raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    adapter = open_adapter(impl, predicate, timeout=timeout) if is_adapter_spec(impl) or workers > 1 else None
+    function = BlockAnswers(adapter, predicate) if is_adapter_spec(impl) else resolve_impl(impl)
     exact = _exact(predicate)
     negated = convention == "negated"
     result = PredicateResult(impl, predicate, {f: {"cases": 0, "mismatches": 0} for f in families})
@@ -152,17 +165,17 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
                 known.add((data["impl"], data["predicate"], data["family"], data["mismatch"]))
     show = progress if progress is not None else (not quiet and sys.stderr.isatty())
     block = 500
+    feed = block_feed(function, adapter, predicate, families, cases=cases, block=block, seed=seed, workers=workers)
     start = time.monotonic()
     with tqdm(total=cases, unit="case", file=sys.stderr, disable=not show, desc=f"fuzz {impl}") as bar:
         done, block_index = 0, 0
         while done < cases:
             family = families[block_index % len(families)]
             count = min(block, cases - done)
-            rows = generate_predicate_args(predicate, family, np.random.default_rng([seed, block_index]),
-                                           count=count)
+            rows, answering = next(feed)
             row_table = result.table[family]
             for offset, args in enumerate(rows.tolist()):
-                kind, expected, got = classify(function, exact, args, negated=negated)
+                kind, expected, got = classify(answering, exact, args, negated=negated)
                 if kind is None:
                     continue
                 row_table["mismatches"] += 1

@@ -141,7 +141,8 @@ class ExecAdapter(Adapter):
     """A program speaking the line protocol, restarted after each case it fails to answer.
 
     ``timeout`` is the seconds allowed per answer; ``overall_timeout`` bounds
-    the whole run (the cases not reached get a ``timeout`` NoAnswer).  When a
+    the whole run (the cases not reached get a ``timeout`` NoAnswer); ``env``
+    is the program's environment (default: ours).  When a
     run ends early, the first unanswered case is run again alone before it is
     blamed, since a program that buffers its output loses answers it had
     computed when it dies on a later case.
@@ -153,8 +154,9 @@ class ExecAdapter(Adapter):
     answers_unbuffered = False
 
     def __init__(self, argv, name: str, *, timeout: float = 10.0, overall_timeout: float | None = None,
-                 predicates=PREDICATES):
+                 predicates=PREDICATES, env=None):
         self.argv = list(argv)
+        self.env = env
         self.name = name
         self.timeout = timeout
         self.overall_timeout = overall_timeout
@@ -200,7 +202,7 @@ class ExecAdapter(Adapter):
         with tempfile.TemporaryFile() as errors:
             try:
                 proc = subprocess.Popen(self.argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errors,
-                                        bufsize=0, start_new_session=True)
+                                        bufsize=0, start_new_session=True, env=self.env)
             except OSError as exc:
                 return [], NoAnswer("crash", f"cannot start {self.argv[0]!r}: {exc}")
             try:
