@@ -87,6 +87,10 @@ class _Executor:
     def replace_workers(self) -> None:
         """Make the executor usable again after a worker died."""
 
+    def healthy(self) -> bool:
+        """False when a worker is known dead although no future has said so (yet)."""
+        return True
+
     def close(self, *, cancel: bool = True) -> None:
         """Release the workers (pending batches are cancelled with ``cancel``)."""
         self.executor.shutdown(wait=True, cancel_futures=cancel)
@@ -144,9 +148,28 @@ class LocalExecutor(_Executor):
     def worker_lost(self, exc):
         return isinstance(exc, cf.process.BrokenProcessPool)
 
+    def healthy(self):
+        # A worker killed while holding one of the pool's shared queue locks (idle
+        # workers wait on the task queue inside its lock; results are sent under
+        # another) can leave the stdlib pool waiting forever instead of breaking:
+        # the dead process is the evidence, so look at it directly.
+        processes = getattr(self.executor, "_processes", None) or {}
+        return all(p.exitcode is None for p in list(processes.values()))
+
     def replace_workers(self):
         old, self.executor = self.executor, self._new_pool()
+        for process in list((getattr(old, "_processes", None) or {}).values()):
+            if process.exitcode is None:
+                process.kill()      # survivors may be blocked on a lock the dead one held
         old.shutdown(wait=False, cancel_futures=True)
+        # The old pool's manager thread may be stuck reading a half-sent result;
+        # with every writer gone it reads end-of-file and exits (no hang at exit).
+        writer = getattr(getattr(old, "_result_queue", None), "_writer", None)
+        if writer is not None:
+            try:
+                writer.close()
+            except OSError:
+                pass
 
 
 class DaskExecutor(_Executor):
@@ -260,7 +283,7 @@ def run_batches(pool: _Executor, fn: Callable, args: tuple, batches: Iterable[tu
                 exhausted = True
                 break
             order.append(lo)
-            running[pool.submit(fn, *args, lo, hi)] = (lo, hi)
+            running[_submit(pool, stats, fn, *args, lo, hi)] = (lo, hi)
         if suspects and not running:
             lo, hi = suspects.pop(0)
             try:
@@ -282,6 +305,9 @@ def run_batches(pool: _Executor, fn: Callable, args: tuple, batches: Iterable[tu
                 suspects.append((lo, hi))
             else:
                 raise exc
+        if not finished and not pool.healthy():
+            suspects.extend(running.values())   # lost with the pool that is replaced now
+            running.clear()
         if suspects and not running:
             stats.lost_workers += 1
             pool.replace_workers()
@@ -302,6 +328,18 @@ def run_batches(pool: _Executor, fn: Callable, args: tuple, batches: Iterable[tu
     return stats
 
 
+def _submit(pool, stats, fn, *args) -> cf.Future:
+    """``pool.submit``, replacing the workers first when the pool broke while idle."""
+    try:
+        return pool.submit(fn, *args)
+    except Exception as exc:
+        if not pool.worker_lost(exc):
+            raise
+    stats.lost_workers += 1
+    pool.replace_workers()
+    return pool.submit(fn, *args)
+
+
 def _run_alone(pool, fn, args, lo, hi, on_crash, stats, stop) -> list:
     """Re-run ``lo <= case < hi`` one case at a time, nothing else in flight (see :func:`run_batches`)."""
     results = []
@@ -312,8 +350,11 @@ def _run_alone(pool, fn, args, lo, hi, on_crash, stats, stop) -> list:
                 # Interrupted while isolating: the remaining cases are simply not run
                 # now; the caller sees a short batch and resumes before it next time.
                 raise _Stopped
-            future = pool.submit(fn, *args, case, case + 1)
-            exc = cf.wait([future]).done.pop().exception()
+            future = _submit(pool, stats, fn, *args, case, case + 1)
+            while not cf.wait([future], timeout=0.25).done and pool.healthy():
+                pass
+            exc = future.exception(timeout=0) if future.done() else cf.process.BrokenProcessPool(
+                "a worker process died")
             if exc is None:
                 results.extend(future.result())
                 break
