@@ -36,7 +36,7 @@ import numpy as np
 
 from ._validate import as_coordinate_array
 from .bounds import (
-    INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
+    INCIRCLE_A, INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
@@ -276,8 +276,38 @@ def _insphere_filter(cols, scaled=False):
     return det, _decide(det, bound, scaled)
 
 
+def _incircle_permanent_filter(cols, scaled=False):
+    """Incircle's stage A with Shewchuk's permanent (absolute values of the 2x2
+    products) instead of the AM-GM bound of ``_incircle_terms``, which is far too
+    loose when the lifts differ by hundreds of binary orders (wide-exponent rows).
+
+    Underflow guard: each product may carry an absolute error of 2**-1075 beyond
+    its relative one, propagated through its cofactor: the four squares of a lift
+    through that lift's minor (2 |minor| per lift), the six 2x2 products through a
+    lift (2 lifts each), the three lift * minor products through 1.  UNDERFLOW_GUARD
+    = 2**-1070 is 32 times that unit, so ``UNDERFLOW_GUARD * (sum |minor| + sum
+    lifts + 1)`` bounds it with 16x to spare for the roundings of the guard itself.
+    """
+    ax, ay, bx, by, cx, cy, dx, dy = cols
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
+    cdxady, adxcdy = cdx * ady, adx * cdy
+    adxbdy, bdxady = adx * bdy, bdx * ady
+    alift = adx * adx + ady * ady
+    blift = bdx * bdx + bdy * bdy
+    clift = cdx * cdx + cdy * cdy
+    ma, mb, mc = bdxcdy - cdxbdy, cdxady - adxcdy, adxbdy - bdxady
+    det = alift * ma + blift * mb + clift * mc
+    permanent = ((np.abs(bdxcdy) + np.abs(cdxbdy)) * alift + (np.abs(cdxady) + np.abs(adxcdy)) * blift
+                 + (np.abs(adxbdy) + np.abs(bdxady)) * clift)
+    guard = UNDERFLOW_GUARD * ((np.abs(ma) + np.abs(mb) + np.abs(mc)) + (alift + blift + clift) + 1.0)
+    return det, _decide(det, INCIRCLE_A * permanent + guard, scaled)
+
+
 _FILTERS = {"orient2d": _orient2d_filter, "incircle": _incircle_filter,
             "orient3d": _orient3d_filter, "insphere": _insphere_filter}
+# the filters of the monomial pass (wide-exponent rows): incircle needs the tight permanent
+_WIDE_FILTERS = dict(_FILTERS, incircle=_incircle_permanent_filter)
 
 # The scaled pass divides every row by 2**e, e the binary exponent of its largest
 # |coordinate|, so every coordinate is below 1 in magnitude and nothing can
@@ -336,6 +366,80 @@ def _scaled_filter(name, block):
     return signs, decided, scaled
 
 
+class _Tropical:
+    """Binary exponents under (max, +): a difference form evaluated on these gives, per
+    row, the exponent of its largest monomial (no cancellation), within g bits."""
+
+    __slots__ = ("e",)
+
+    def __init__(self, e):
+        self.e = e
+
+    def __add__(self, other):
+        return _Tropical(np.maximum(self.e, other.e))
+
+    __sub__ = __add__
+
+    def __mul__(self, other):
+        return _Tropical(self.e + other.e)
+
+
+_NO_EXPONENT = -(1 << 40)     # the exponent of 0: below every sum of real exponents
+
+
+def _largest_monomial(form, points):
+    """Per row, the exponent of the largest monomial of ``form`` in the float differences
+    of ``points`` (M, k, dim) to their last point (an estimate within a few bits)."""
+    diffs = (points[:, :-1, :] - points[:, -1:, :]).reshape(points.shape[0], -1)
+    mantissa, exponent = np.frexp(diffs)
+    exponent = np.where(mantissa != 0, exponent.astype(np.int64), _NO_EXPONENT)
+    return form(*[_Tropical(exponent[:, j]) for j in range(diffs.shape[1])]).e
+
+
+def _monomial_filter(name, block):
+    """Third float pass, for rows whose exponents span widely: ``(signs, decided)``.
+
+    The base point (the one the others are differenced against) is chosen per row to
+    make the largest monomial of the determinant, estimated on the exponents of the
+    float differences, smallest: a far-away base point makes every difference huge and
+    the determinant a cancellation of huge terms that no float filter resolves.  The
+    chosen point is swapped with the last one (a transposition: the sign flips).  Each
+    row is then scaled by the power of two that brings that monomial near 1, so the
+    terms that decide the sign neither underflow nor overflow.  Only rows the scaling
+    leaves exact are eligible; on them the filter's own analysis holds unchanged (the
+    forms are homogeneous), and overflow in the bound or det makes it defer as always.
+    """
+    form, dim = _exact_formulas.DIFFERENCE_FORMS[name]
+    m, k = block.shape[0], block.shape[1] // dim
+    points = block.reshape(m, k, dim)
+    candidates = []
+    for base in range(k):
+        order = list(range(k))
+        order[base], order[-1] = order[-1], order[base]
+        candidates.append(_largest_monomial(form, points[:, order, :]))
+    candidates = np.stack(candidates, axis=1)
+    best = np.argmin(candidates, axis=1)
+    largest = candidates[np.arange(m), best]
+    order = np.tile(np.arange(k), (m, 1))
+    order[np.arange(m), best] = k - 1
+    order[:, -1] = best
+    swapped = np.take_along_axis(points, order[:, :, None], axis=1).reshape(m, k * dim)
+    shift = np.where(largest > _NO_EXPONENT // 2, -(largest // _DEGREE[name]), 0)
+    scaled = np.ldexp(swapped, shift[:, None])
+    exact = np.all(np.ldexp(scaled, -shift[:, None]) == swapped, axis=1)
+    flip = np.where(best == k - 1, 1, -1).astype(np.int8)
+    signs = np.zeros(m, dtype=np.int8)
+    decided = np.zeros(m, dtype=bool)
+    for start in range(0, m, CHUNK_ROWS):
+        stop = min(start + CHUNK_ROWS, m)
+        det, ok = _WIDE_FILTERS[name]([scaled[start:stop, j] for j in range(block.shape[1])])
+        ok &= exact[start:stop]
+        np.sign(det, out=det)
+        signs[start:stop] = np.where(ok, det, 0.0).astype(np.int8) * flip[start:stop]
+        decided[start:stop] = ok
+    return signs, decided
+
+
 # --------------------------------------------------------------------------- driver
 
 SLOW_BATCH_ROWS = 1 << 16   # undecided rows gathered before the later stages run on them
@@ -390,23 +494,30 @@ def _signs(name, names, arrays, dim, stats):
 
 
 def _later_stages(name, names, coords, rows, out, counts):
-    """Decide ``rows`` (ascending indices the filter left) into ``out``: scaled filter,
-    orient2d's stage B, then the exact stage; non-finite rows raise ``ValueError``."""
+    """Decide ``rows`` (ascending indices the filter left) into ``out``: the monomial and
+    the scaled filter passes, orient2d's stage B, then the exact stage; non-finite rows
+    raise ``ValueError``."""
     _check_finite(f"{name}_signs", names, coords, rows)
     block = np.concatenate([arr[rows] for arr in coords], axis=1)
-    signs, decided, scaled = _scaled_filter(name, block)
-    out[rows[decided]] = signs[decided]
-    counts["scaled"] += int(decided.sum())
-    rest = ~decided
-    rows, block, scaled = rows[rest], block[rest], scaled[rest]
+
+    def settle(stage, signs, decided):
+        out[rows[decided]] = signs[decided]
+        counts[stage] += int(decided.sum())
+        return ~decided
+
+    rest = settle("scaled", *_monomial_filter(name, block))
+    rows, block = rows[rest], block[rest]
+    if rows.size:
+        signs, decided, scaled = _scaled_filter(name, block)
+        rest = settle("scaled", signs, decided)
+        rows, block, scaled = rows[rest], block[rest], scaled[rest]
     if name == "orient2d" and rows.size:
         # On the scaled rows, which are exact copies wherever stage B's range holds
         # (every nonzero entry normal), except where a nonzero entry rounded to zero.
         signs, decided = _orient2d_stage_b(scaled[:, 0:2], scaled[:, 2:4], scaled[:, 4:6])
         decided &= ~np.any((scaled == 0) & (block != 0), axis=1)
-        out[rows[decided]] = signs[decided]
-        counts["B"] += int(decided.sum())
-        rows, block = rows[~decided], block[~decided]
+        rest = settle("B", signs, decided)
+        rows, block = rows[rest], block[rest]
     if rows.size:
         out[rows] = _exact_signs(name, block)
         counts["exact"] += rows.size
