@@ -17,6 +17,10 @@
     [-300, 300] (target at most 2 us/row for incircle, 1 us/row for
     orient2d), and the peak memory of ``orient2d_signs`` on exactly collinear
     rows against its inputs (target at most 1.5x);
+[5] scalar ``predicates.*`` on hard input (every row undecided by the float
+    filter), all four predicates, against ``predicates.exact`` alone on the
+    same rows (issue 8: at most 1.1x, the adaptive path never much slower than
+    the exact evaluation it falls back to);
 with ``pyrobust_predicates`` on the same inputs for context.
 
 Timings are the best of ``--repeat`` runs with ``time.perf_counter``, the
@@ -57,7 +61,7 @@ FULL = {"n_vector": 10_000_000, "n_hard": 50_000, "n_scalar": 300_000, "n_scalar
         "n_cliff": 200_000, "n_degenerate": 10_000_000}
 QUICK = {"n_vector": 1_000_000, "n_hard": 5_000, "n_scalar": 50_000, "n_scalar_hard": 2_000,
          "n_cliff": 20_000, "n_degenerate": 1_000_000}
-SECTIONS = ("1", "2", "3", "4")
+SECTIONS = ("1", "2", "3", "4", "5")
 
 
 def parse_args(argv):
@@ -321,6 +325,45 @@ def bench_scalar(args, failures, scalar_inputs, hard_inputs):
                  "pyrobust us", "pyrobust/plain"], rows)
 
 
+def coplanar_candidates(rng, n):
+    """Four points, the last d = a + s (b - a) + t (c - a) rounded: coplanar up to rounding."""
+    a, b, c = (rng.random((n, 3)) for _ in range(3))
+    s, t = rng.random((n, 1)), rng.random((n, 1))
+    return np.concatenate([a, b, c, a + s * (b - a) + t * (c - a)], axis=1)
+
+
+def cospherical_candidates(rng, n):
+    """Five points of a random sphere, each rounded to doubles."""
+    v = rng.normal(size=(n, 5, 3))
+    v /= np.linalg.norm(v, axis=2, keepdims=True)
+    return (rng.uniform(-1.0, 1.0, (n, 1, 3)) + rng.uniform(0.5, 2.0, (n, 1, 1)) * v).reshape(n, 15)
+
+
+HARD_ALL = {**HARD, "orient3d": ("rounded coplanar", coplanar_candidates),
+            "insphere": ("rounded cospherical", cospherical_candidates)}
+
+
+def bench_scalar_fallback(args, rng, failures):
+    rows = []
+    for predicate, (label, make) in HARD_ALL.items():
+        table, stages = undecided_rows(predicate, make, rng, args.n_scalar_hard)
+        inputs = [tuple(r) for r in table.tolist()]
+        thunks = {"adaptive": calls(getattr(predicates, predicate), inputs),
+                  "exact": calls(getattr(predicates.exact, predicate), inputs)}
+        times = {k: v / len(inputs) for k, v in interleaved(args.scalar_repeat, thunks).items()}
+        ratio = times["adaptive"] / times["exact"]
+        ok = ratio <= 1.1
+        if not ok:
+            failures.append(f"[5] scalar {predicate} hard: {ratio:.2f}x predicates.exact > 1.1x")
+        rows.append([predicate, label, f"{len(inputs):,}", stage_text(stages, predicates.STAGES),
+                     f"{times['adaptive'] * 1e6:.3f}", f"{times['exact'] * 1e6:.3f}", f"{ratio:.2f}x",
+                     "<= 1.1x", verdict(ok)])
+    print_table("[5] scalar predicates on hard input vs predicates.exact alone on the same rows, "
+                "microseconds per call",
+                ["predicate", "input", "calls", f"stages {'/'.join(predicates.STAGES)}", "adaptive us",
+                 "exact us", "ratio", "target", "result"], rows)
+
+
 CLIFF_ARITY = {"orient2d": (2, 3), "incircle": (2, 4), "orient3d": (3, 4), "insphere": (3, 5)}
 WIDE_TARGET_US = {"orient2d": 1.0, "incircle": 2.0}
 
@@ -425,6 +468,8 @@ def main(argv=None) -> int:
         bench_scalar(args, failures, scalar_inputs, hard_inputs)
     if "4" in only:
         bench_cliffs(args, rng, failures)
+    if "5" in only:
+        bench_scalar_fallback(args, rng, failures)
     if failures:
         print("targets missed:")
         for f in failures:

@@ -49,6 +49,12 @@ STAGES = ("A", "B", "C", "D", "exact")
 # measurable share of its time); the *_stage functions count it.
 _COUNTS = {name: dict.fromkeys(STAGES, 0) for name in ("orient2d", "incircle", "orient3d", "insphere")}
 _FLOAT = float
+_INF = float("inf")
+# _FINITE_BOUND: on Python floats, a finite filter bound proves every input finite:
+# an infinite coordinate makes a difference infinite, and every difference reaches
+# the bound through a product with a nonnegative factor or a square, so the bound
+# becomes +inf or NaN (0 * inf); a NaN coordinate makes it NaN.  So a call whose
+# filter failed with a finite bound skips validation and goes straight on.
 
 
 class _Missing:
@@ -128,7 +134,9 @@ def _ldexp(mantissa: float, exponent: int) -> float:
 def _exact_stage(name, values):
     """The exact determinant (``predicates.exact``'s evaluation), for every finite double."""
     _COUNTS[name]["exact"] += 1
-    return _float_of(_exact.exact_det(name, values)), "exact"
+    # Python ints: for determinants of doubles CPython's int arithmetic is as fast as
+    # gmpy2's and needs no conversion of the differences (benchmarks/, section [5])
+    return _float_of(_exact.exact_det(name, values, gmp=False)), "exact"
 
 
 # --------------------------------------------------------------------------- orient2d
@@ -151,8 +159,11 @@ def orient2d(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
         detright = (ay - cy) * (bx - cx)
         det = detleft - detright
         # stage A on squares (see bounds.ORIENT2D_A_SQUARED_4): NaN and inf fail it
-        if det * det > ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright):
+        bound = ORIENT2D_A_SQUARED_4 * (detleft * detleft + detright * detright)
+        if det * det > bound:
             return det
+        if bound < _INF:        # finite bound: no input is infinite or NaN (see _FINITE_BOUND)
+            return _orient2d_adapt([ax, ay, bx, by, cx, cy])[0]
     return _orient2d_slow(_given((ax, ay, bx, by, cx, cy) + extra))[0]
 
 
@@ -179,7 +190,11 @@ def orient2d_stage(*args):
 
 
 def _orient2d_slow(args):
-    values = check_scalars("orient2d", args)
+    return _orient2d_adapt(check_scalars("orient2d", args))
+
+
+def _orient2d_adapt(values):
+    """Stages B, C, D (or exact, out of range) on validated finite floats."""
     if not _in_range(values, ORIENT2D_RANGE):
         return _exact_stage("orient2d", values)
     counts = _COUNTS["orient2d"]
@@ -261,6 +276,8 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
                     + UNDERFLOW_GUARD * (2.0 * (alift + blift + clift) + 1.0))
         if det > errbound or -det > errbound:
             return det
+        if errbound < _INF:
+            return _exact_stage("incircle", [ax, ay, bx, by, cx, cy, dx, dy])[0]
     return _incircle_slow(_given((ax, ay, bx, by, cx, cy, dx, dy) + extra))[0]
 
 
@@ -345,6 +362,8 @@ def orient3d(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz
         det, errbound = orient3d_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz)
         if det > errbound or -det > errbound:
             return det
+        if errbound < _INF:
+            return _exact_stage("orient3d", [ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz])[0]
     return _orient3d_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra))[0]
 
 
@@ -435,6 +454,9 @@ def insphere(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz
         det, errbound, _ = insphere_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez)
         if det > errbound or -det > errbound:
             return det
+        if errbound < _INF:
+            return _exact_stage("insphere", [ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz,
+                                             ex, ey, ez])[0]
     return _insphere_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez) + extra))[0]
 
 

@@ -51,18 +51,22 @@ def scaled_integers(values) -> tuple[list, int]:
     return [n << (top - s) for (n, _), s in zip(ratios, shifts)], top
 
 
-def exact_det(name: str, values) -> tuple:
+def exact_det(name: str, values, *, gmp: bool = True) -> tuple:
     """``(D, s)`` with the determinant of predicate ``name`` exactly ``D / 2**s``.
 
     ``values``: the validated coordinates (finite floats).  Integer arithmetic
-    on the scaled coordinates' differences to the last point; ``D`` is a
-    gmpy2 ``mpz``.  The one exact evaluation behind ``predicates.exact`` and
-    the adaptive predicates' fallback.
+    on the scaled coordinates' differences to the last point, in gmpy2 ``mpz``
+    (``gmp=True``, what ``predicates.exact`` uses) or in Python ints
+    (``gmp=False``: the adaptive predicates' fallback, where skipping the
+    conversion is faster).  The one exact evaluation of the package.
     """
     form, dim = DIFFERENCE_FORMS[name]
     ints, k = scaled_integers(values)
     base = ints[-dim:]
-    diffs = [_mpz(x - base[i % dim]) for i, x in enumerate(ints[:-dim])]
+    if gmp:
+        diffs = [_mpz(x - base[i % dim]) for i, x in enumerate(ints[:-dim])]
+    else:
+        diffs = [x - base[i % dim] for i, x in enumerate(ints[:-dim])]
     return form(*diffs), _DEGREE[name] * k
 
 
