@@ -28,6 +28,7 @@ the command-line face of this module.
 
 from __future__ import annotations
 
+import dataclasses
 import gzip
 import importlib
 import json
@@ -541,11 +542,10 @@ def check_implementation(cases, adapter, *, negated: bool = False,
         group = GroupResult(predicate, family, len(members))
         bad = 0
         for case in members:
-            found = _judge(case, answer_of[case.id], adapter.name, adapter.kind, adapter.reproducer(case),
-                           negated=negated)
-            if found:
+            found = _judge(case, answer_of[case.id], adapter.name, adapter.kind, "", negated=negated)
+            if found:   # the reproducer is built only for the cases that need one
                 bad += 1
-                mismatches.append(found)
+                mismatches.append(dataclasses.replace(found, call=adapter.reproducer(case)))
         group.mismatches[adapter.kind] = bad
         groups.append(group)
     return ConformanceResult(adapter.name, "negated" if negated else "shewchuk", corpus_name or "(given cases)",
