@@ -194,14 +194,16 @@ def _exact_signs(name, block):
 # ``_scaled_filter``): the bound is doubled there, the one-sided slack that
 # pays for the rounding of the scaled coordinates.
 
-def _orient2d_filter(cols, scaled=False):
+def _orient2d_filter(cols, scaled=False, work=None):
     ax, ay, bx, by, cx, cy = cols
     m = ax.shape[0]
-    # four chunk-sized temporaries, reused in place: fewer passes over memory
-    x1 = np.subtract(ax, cx)
-    y2 = np.subtract(by, cy)
-    x2 = np.subtract(ay, cy)
-    y1 = np.subtract(bx, cx)
+    # four chunk-sized temporaries, reused in place (and across chunks when the caller
+    # passes ``work``, four arrays of at least m doubles): fewer passes over memory
+    x1, y2, x2, y1 = (np.empty(m) for _ in range(4)) if work is None else (w[:m] for w in work)
+    np.subtract(ax, cx, out=x1)
+    np.subtract(by, cy, out=y2)
+    np.subtract(ay, cy, out=x2)
+    np.subtract(bx, cx, out=y1)
     np.multiply(x1, y2, out=x1)                    # detleft
     np.multiply(x2, y1, out=x2)                    # detright
     det = np.subtract(x1, x2, out=y2)
@@ -260,18 +262,18 @@ def _decide(det, bound, scaled):
     return decided
 
 
-def _incircle_filter(cols, scaled=False):
+def _incircle_filter(cols, scaled=False, work=None):
     ax, ay, bx, by, cx, cy, dx, dy = cols
     det, bound = _incircle_terms(ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy)
     return det, _decide(det, bound, scaled)
 
 
-def _orient3d_filter(cols, scaled=False):
+def _orient3d_filter(cols, scaled=False, work=None):
     det, bound = orient3d_terms(*cols)
     return det, _decide(det, bound, scaled)
 
 
-def _insphere_filter(cols, scaled=False):
+def _insphere_filter(cols, scaled=False, work=None):
     det, bound = insphere_terms(*cols)[:2]
     return det, _decide(det, bound, scaled)
 
@@ -338,11 +340,11 @@ def _chunk_scale(blocks) -> float:
     return float(np.ldexp(1.0, -max(exponent, -1022)))    # 2**1022 at most: representable
 
 
-def _filter_chunk(filter_rows, blocks, factor):
+def _filter_chunk(filter_rows, blocks, factor, work=None):
     """The filter on a chunk of rows (one (m, dim) block per argument), scaled by the
     power of two ``factor`` first unless it is 1 (see SCALED_MIN for the scaled test)."""
     if factor == 1.0:
-        return filter_rows([block[:, j] for block in blocks for j in range(block.shape[1])])
+        return filter_rows([block[:, j] for block in blocks for j in range(block.shape[1])], work=work)
     scaled = [block * factor for block in blocks]
     det, decided = filter_rows([block[:, j] for block in scaled for j in range(block.shape[1])],
                                scaled=True)
@@ -461,19 +463,21 @@ def _signs(name, names, arrays, dim, stats):
     filter_rows = _FILTERS[name]
     pending, waiting = [], 0
     prescale = True
+    work = [np.empty(min(n, CHUNK_ROWS)) for _ in range(4)]     # the orient2d filter's temporaries
     with np.errstate(all="ignore"):
         for start in range(0, n, CHUNK_ROWS):
             stop = min(start + CHUNK_ROWS, n)
             blocks = [arr[start:stop] for arr in coords]
             factor = _chunk_scale(blocks) if prescale else 1.0
-            det, decided = _filter_chunk(filter_rows, blocks, factor)
+            det, decided = _filter_chunk(filter_rows, blocks, factor, work)
             if factor == 1.0 and not prescale and (stop - start) < 8 * np.count_nonzero(~decided):
                 # many rows deferred: if the chunk is far from unit scale, scale it and retry
                 factor = _chunk_scale(blocks)
                 if factor != 1.0:
                     det, decided = _filter_chunk(filter_rows, blocks, factor)
-            np.sign(det, out=det)
-            out[start:stop] = np.where(decided, det, 0.0)
+            # the float signs; undecided rows are overwritten by the later stages
+            np.subtract(np.greater(det, 0.0).view(np.int8), np.less(det, 0.0).view(np.int8),
+                        out=out[start:stop])
             undecided = np.flatnonzero(~decided)
             counts["A" if factor == 1.0 else "scaled"] += (stop - start) - undecided.size
             # A chunk that deferred many rows, or needed scaling: scale the next one before
