@@ -214,15 +214,18 @@ class DaskExecutor(_Executor):
             self.client.close()
 
 
-def open_executor(*, workers: int = 1, scheduler: str | None = None, preload: Iterable[str] = ("numpy",)):
+def open_executor(*, workers: int = 1, scheduler: str | None = None, preload: Iterable[str] = ("numpy",),
+                  connect_timeout: float = 10.0):
     """The executor for ``workers`` local processes, or for the Dask cluster at ``scheduler``.
 
-    ``workers=1`` without a scheduler runs in this process.  Use as a context
-    manager.  Raises :class:`ExecutorError` (a ``ValueError``) for a bad
-    worker count or an unusable scheduler.
+    ``workers=1`` without a scheduler runs in this process; ``preload``: the
+    modules local workers import once, before forking.  ``connect_timeout``
+    bounds the wait for the scheduler.  Use as a context manager.  Raises
+    :class:`ExecutorError` (a ``ValueError``) for a bad worker count or an
+    unusable scheduler.
     """
     if scheduler is not None:
-        return DaskExecutor(scheduler)
+        return DaskExecutor(scheduler, timeout=connect_timeout)
     if not (isinstance(workers, int) and 1 <= workers <= 256):
         raise ExecutorError(f"workers must be an integer in [1, 256], got {workers!r}")
     return InlineExecutor() if workers == 1 else LocalExecutor(workers, preload=preload)
