@@ -199,6 +199,26 @@ def test_every_stage_is_exact_on_the_exponent_palette(name, seed):
     assert stats.total == len(rows)
 
 
+def _palette_double():
+    return st.one_of(st.just(0.0), st.builds(
+        lambda m, e, s: s * math.ldexp(m, e), st.integers(1, 2 ** 53 - 1),
+        st.sampled_from(PALETTE).flatmap(lambda e: st.integers(e - 55, e - 52)), st.sampled_from([1.0, -1.0])))
+
+
+@pytest.mark.parametrize("name", list(SIGNS))
+@settings(max_examples=30, deadline=None)
+@given(data=st.data())
+def test_one_palette_row_shrinks_against_gmpy2(name, data):
+    """Single rows drawn coordinate by coordinate (so that Hypothesis can shrink a failure),
+    with points repeated to force exact and near ties."""
+    fn, exact, dim, k = SIGNS[name]
+    row = [data.draw(_palette_double()) for _ in range(dim * k)]
+    src, dst = data.draw(st.integers(0, k - 1)), data.draw(st.integers(0, k - 1))
+    row[dst * dim:(dst + 1) * dim] = row[src * dim:(src + 1) * dim]
+    row[dst * dim] = data.draw(st.sampled_from([row[dst * dim], math.nextafter(row[dst * dim], math.inf)]))
+    assert fn(*as_arrays([row], dim, k)).tolist() == [exact(*row)]
+
+
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2 ** 63))
 def test_orient2d_stage_b_on_scaled_rows_is_exact(seed):
