@@ -205,7 +205,7 @@ def test_random_grid_subsets_with_duplicates_agree(points, seed):
     ([[0, 0], [1, float("nan")], [0, 1]], r"row 1.*not finite"),
     ([[0, 0], [1, 1], [0, float("inf")]], r"row 2.*not finite"),
     ([[-float("inf"), 0], [1, 1], [0, 1]], r"row 0.*not finite"),
-    ([[0, 0, 0], [1, 1, 1]], r"shape"),
+    ([[0, 0, 0, 0], [1, 1, 1, 1]], r"shape"),   # (n, 3) is 3-D: test_triangulate3d.py
     ([0, 1, 2], r"shape"),
     ([["a", "b"], ["c", "d"]], r"real numbers"),
     ([[True, False], [False, True]], r"real numbers"),

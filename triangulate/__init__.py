@@ -13,6 +13,7 @@ coordinates, so both methods and every input order give the same triangles.
 
 from ._api import METHODS, delaunay
 from ._common import Triangulation
+from .delaunay3d import Tetrahedralization
 from .voronoi import Voronoi, voronoi
 
-__all__ = ["delaunay", "voronoi", "Triangulation", "Voronoi", "METHODS"]
+__all__ = ["delaunay", "voronoi", "Triangulation", "Tetrahedralization", "Voronoi", "METHODS"]

@@ -15,7 +15,10 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
     """Exact Delaunay triangulation of ``points``.
 
     ``points``: array-like of shape (n, 2) of finite reals (every finite double is
-    valid, subnormal and near-overflow values included).
+    valid, subnormal and near-overflow values included); (n, 3) points give a
+    :class:`triangulate.Tetrahedralization` (``.simplices`` (m, 4), positive
+    volume; see :mod:`triangulate.delaunay3d`), the default method standing for
+    the one 3-D method.
     ``method``: ``"dc"`` (Guibas-Stolfi divide and conquer on a quad-edge
     structure, alternating cuts), ``"incremental"`` (randomized insertion with
     flips) or ``"vectorized"`` (parallel insertion and flipping in rounds over
@@ -33,6 +36,13 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
     Raises ``ValueError`` naming the problem (and the row) for a wrong shape,
     non-numeric data, NaN or infinite coordinates, or an unknown method.
     """
+    if _is_3d(points):   # (n, 3): tetrahedra
+        from .delaunay3d import delaunay3d
+
+        if method not in ("dc", "incremental", "incremental3d"):
+            raise ValueError(f"delaunay(): 3-D points are tetrahedralized by method "
+                             f"'incremental3d' only, got {method!r}")
+        return delaunay3d(points, seed=seed)
     if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"delaunay(): method must be one of {', '.join(repr(m) for m in METHODS)}, "
                          f"got {method!r}")
@@ -54,6 +64,14 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
     triangles = canonical_triangles(ranked, prep.original)
     hull = prep.original[np.asarray(rotate_hull(hull), dtype=np.int64)]
     return Triangulation(prep.points, triangles, hull, prep.duplicates, method)
+
+
+def _is_3d(points) -> bool:
+    try:
+        shape = np.shape(points)
+    except (ValueError, TypeError):   # ragged: the 2-D path explains the problem
+        return False
+    return len(shape) == 2 and shape[1] == 3
 
 
 def _quarter_turn_ranks(xs: list, ys: list) -> list:

@@ -169,6 +169,11 @@ class Triangulation:
     duplicates: dict
     method: str
 
+    @property
+    def simplices(self) -> np.ndarray:
+        """The triangles under the dimension-neutral name (``Tetrahedralization.simplices`` in 3-D)."""
+        return self.triangles
+
     def __repr__(self) -> str:
         return (f"Triangulation(method={self.method!r}, points={len(self.points)}, "
                 f"triangles={len(self.triangles)}, hull={len(self.hull)}, "

@@ -531,7 +531,7 @@ def _hull_points(P, state, sink, stats):
               _OUTSIDE)))
 
 
-def locate_in_convex(P, F, q, chunk: int = 4096):
+def locate_in_convex(P, F, q, chunk: int = 1024):
     """For each query index in ``q``: -1 if the point is inside or on the certified convex
     surface ``F`` (outward triangles), else the index of a facet it lies strictly outside.
 
@@ -548,15 +548,21 @@ def locate_in_convex(P, F, q, chunk: int = 4096):
     fan = np.flatnonzero(sides > 0)          # facets with a non-degenerate fan tetrahedron
     Fa = F[fan]
     C = P[c]
-    M = np.stack([P[Fa[:, 0]] - C, P[Fa[:, 1]] - C, P[Fa[:, 2]] - C], axis=2)   # (f, 3, 3)
     with np.errstate(all="ignore"):
-        Minv = np.nan_to_num(np.linalg.inv(M))
+        # Barycentric coordinates in each fan tetrahedron, scaled per facet so that tiny or
+        # huge coordinates stay representable (a guess only: the exact test follows).
+        U, W, Z = P[Fa[:, 0]] - C, P[Fa[:, 1]] - C, P[Fa[:, 2]] - C
+        scale = 1.0 / np.maximum(np.abs(np.concatenate([U, W, Z], axis=1)).max(axis=1), 1e-300)
+        U, W, Z = U * scale[:, None], W * scale[:, None], Z * scale[:, None]
+        rows = np.stack([np.cross(W, Z), np.cross(Z, U), np.cross(U, W)], axis=1)   # (f, 3, 3)
+        det = np.einsum("fj,fj->f", U, rows[:, 0])
+        Minv = np.nan_to_num(rows / det[:, None, None])
     guess = np.empty(q.size, dtype=np.int64)
     with np.errstate(all="ignore"):
         for s in range(0, q.size, chunk):
             e = min(s + chunk, q.size)
             D = P[q[s:e]] - C                                  # (k, 3)
-            lam = np.einsum("fij,kj->kfi", Minv, D)            # (k, f, 3)
+            lam = np.einsum("fij,kfj->kfi", Minv, D[:, None, :] * scale[None, :, None])
             score = np.minimum(lam.min(axis=2), 1.0 - lam.sum(axis=2))
             guess[s:e] = np.argmax(np.nan_to_num(score, nan=-np.inf), axis=1)
     f = Fa[guess]
