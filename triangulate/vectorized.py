@@ -53,10 +53,11 @@ __all__ = ["build", "extract", "strict_hull", "perturbed_incircle_signs"]
 
 _signs_orient = predicates.orient2d_signs
 _signs_incircle = predicates.incircle_signs
-_NEXT = np.array([1, 2, 0])
+_IDX = np.int32         # vertex, triangle and half-edge indices (6n < 2**31)
+_NEXT = np.array([1, 2, 0], dtype=_IDX)
 _FIRST_BATCH = 4096      # points of the first batch (located in the ear triangulation)
 _BATCH_GROWTH = 2.0      # each later batch: this many times the points inserted so far
-_PREV = np.array([2, 0, 1])
+_PREV = np.array([2, 0, 1], dtype=_IDX)
 
 
 def _orient(P, a, b, c):
@@ -137,9 +138,13 @@ def strict_hull(P) -> np.ndarray:
     counterclockwise from rank 0, collinear boundary points excluded.  Needs points
     that are not all collinear."""
     n = len(P)
-    everything = np.arange(n, dtype=np.int64)
-    lower = _chain(P, everything)
-    upper = _chain(P, everything[::-1].copy())
+    # Only points strictly right of the line from rank 0 to rank n - 1 can be corners
+    # of the lower chain, only points strictly left of it corners of the upper one.
+    side = _orient(P, np.zeros(n, dtype=np.int64), np.full(n, n - 1, dtype=np.int64), np.arange(n))
+    side[0] = side[n - 1] = 0
+    ends = (np.arange(n) == 0) | (np.arange(n) == n - 1)
+    lower = _chain(P, np.flatnonzero(ends | (side < 0)))
+    upper = _chain(P, np.flatnonzero(ends | (side > 0))[::-1].copy())
     return np.concatenate([lower[:-1], upper[:-1]])
 
 
@@ -195,11 +200,14 @@ def _walk(P, F, W, start, q) -> np.ndarray:
         base = 3 * t
         nxt = t.copy()
         moved = np.zeros(active.size, dtype=bool)
-        v0, v1, v2 = F.take(base), F.take(base + 1), F.take(base + 2)
-        for i, (x, y) in enumerate(((v0, v1), (v1, v2), (v2, v0))):
-            go = (_orient(P, x, y, p) < 0) & ~moved
-            nxt[go] = W.take(base[go] + i) // 3
-            moved |= go
+        left = np.arange(active.size)          # rows not yet moved: test the next edge
+        for i in range(3):
+            h = base.take(left) + i
+            go = _orient(P, F.take(h), F.take(h - i + (i + 1) % 3), p.take(left)) < 0
+            rows = left[go]
+            nxt[rows] = W.take(h[go]) // 3
+            moved[rows] = True
+            left = left[~go]
         loc[active] = nxt
         active = active[moved]
         steps += 1
@@ -227,13 +235,12 @@ class _Mesh:
 
     def __init__(self, P, n_tri_max):
         self.P = P
-        self.V = np.zeros((n_tri_max, 3), dtype=np.int64)
+        self.V = np.zeros((n_tri_max, 3), dtype=_IDX)
         self.F = self.V.reshape(-1)         # flat view: vertex of half-edge h is F[h]
-        self.stamp = np.zeros(3 * n_tri_max, dtype=np.int64)
-        self.W = np.full(3 * n_tri_max, -1, dtype=np.int64)
-        self.move = np.arange(3 * n_tri_max, dtype=np.int64)
-        self.best = np.full(n_tri_max, -1, dtype=np.int64)
-        self.mark = np.full(n_tri_max, -1, dtype=np.int64)
+        self.W = np.full(3 * n_tri_max, -1, dtype=_IDX)
+        self.move = np.arange(3 * n_tri_max, dtype=_IDX)
+        self.best = np.full(n_tri_max, -1, dtype=_IDX)
+        self.mark = np.full(n_tri_max, -1, dtype=_IDX)
         self.m = 0
         self.rounds = 0
         self.batches = 0
@@ -258,9 +265,7 @@ class _Mesh:
         nh = newh[ext]
         tw = W[old]                       # gathered before any write
         move[old] = nh
-        flat = verts.ravel()
-        self.F[newh.ravel()] = flat
-        self.vtri[flat] = np.repeat(slots, 3)
+        self.F[newh.ravel()] = verts.ravel()
         W[newh[~ext]] = internal[~ext]
         has = tw >= 0
         mt = np.where(has, move[np.where(has, tw, 0)], -1)
@@ -296,7 +301,7 @@ def build(P, *, seed: int = 0):
     mesh.vtri[V[:m].ravel()] = np.repeat(np.arange(m), 3)
     is_corner = np.zeros(n, dtype=bool)
     is_corner[hull] = True
-    rest = np.random.default_rng(seed).permutation(np.flatnonzero(~is_corner)).astype(np.int64)
+    rest = np.random.default_rng(seed).permutation(np.flatnonzero(~is_corner)).astype(_IDX)
     # Batches of geometrically growing size (a BRIO without the bias): each is located
     # by a walk from a triangle at the previously inserted point nearest along the
     # Hilbert curve (labels are curve positions), then inserted in rounds.
@@ -314,6 +319,7 @@ def build(P, *, seed: int = 0):
             ploc = _walk(P, mesh.F, W, np.full(pend.size, m - 1), pend)
             first = False
         else:
+            mesh.vtri[mesh.F[:3 * m]] = np.arange(3 * m) // 3
             near = np.searchsorted(inserted, pend).clip(0, inserted.size - 1)
             ploc = _walk(P, mesh.F, W, mesh.vtri[inserted[near]], pend)
         batch = pend
@@ -345,7 +351,6 @@ def _renumber(mesh, m):
     tw = W[:3 * m].reshape(m, 3).take(order, axis=0)
     has = tw >= 0
     W[:3 * m] = np.where(has, 3 * inv.take(np.where(has, tw, 0) // 3) + tw % 3, -1).ravel()
-    mesh.vtri = inv.take(np.minimum(mesh.vtri, m - 1))
     mesh.renumbered = inv.take
 
 
@@ -526,15 +531,14 @@ def _link_edges(t_in, n1, n2, t_e, s_ca, s_ad, s_db):
 def _flip_all(mesh, dirty, pend, ploc):
     """Flip illegal edges among ``dirty`` half-edges (and those flips expose) in
     conflict-free passes until every edge is locally Delaunay; relocates points."""
-    P, F, W, best, stamp = mesh.P, mesh.F, mesh.W, mesh.best, mesh.stamp
+    P, F, W, best = mesh.P, mesh.F, mesh.W, mesh.best
     while dirty.size:
         g = W.take(dirty)
         inner = g >= 0
-        e = np.minimum(dirty[inner], g[inner])
-        # drop repeated edges (last writer wins; no sort)
-        order = np.arange(e.size)
-        stamp[e] = order
-        e = e[stamp.take(e) == order]
+        e = np.sort(np.minimum(dirty[inner], g[inner]))
+        # sorted: repeated edges drop out, and the gathers below walk memory in order
+        if e.size > 1:
+            e = e[np.concatenate(([True], e[1:] != e[:-1]))]
         g = W.take(e)
         t = e // 3
         i = e % 3
@@ -557,15 +561,7 @@ def _flip_all(mesh, dirty, pend, ploc):
         later = e[~sel]
         e, t, u, i, j, a, b, c, d = (x[sel] for x in (e, t, u, i, j, a, b, c, d))
         mesh.flips += e.size
-        # (a, b, c) + (b, a, d) -> (c, a, d) in t and (d, b, c) in u
-        minus = np.full(e.size, -1, dtype=np.int64)
-        slots = np.concatenate([t, u])
-        verts = np.concatenate([np.column_stack([c, a, d]), np.column_stack([d, b, c])])
-        ext = np.concatenate([np.column_stack([3 * t + _PREV[i], 3 * u + _NEXT[j], minus]),
-                              np.column_stack([3 * u + _PREV[j], 3 * t + _NEXT[i], minus])])
-        internal = np.concatenate([np.column_stack([minus, minus, 3 * u + 2]),
-                                   np.column_stack([minus, minus, 3 * t + 2])])
-        mesh.rewrite(slots, verts, ext, internal)
+        _flip(mesh, t, u, i, j, a, b, c, d)
         if pend.size:
             # mark[t] = 2u (t holds (c, a, d)), mark[u] = 2t + 1; -1 elsewhere
             mark = mesh.mark
@@ -586,6 +582,33 @@ def _flip_all(mesh, dirty, pend, ploc):
             mark[u] = -1
         dirty = np.concatenate([later, 3 * t, 3 * t + 1, 3 * u, 3 * u + 1])
     return np.zeros(0, dtype=np.int64)
+
+
+def _flip(mesh, t, u, i, j, a, b, c, d):
+    """Flip the edges a->b of t = (a, b, c) / b->a of u = (b, a, d) (no two sharing a
+    triangle): t becomes (c, a, d), u becomes (d, b, c), diagonal d->c at slot 2 of t.
+    The rewrite of ``_Mesh.rewrite``, specialised: four outer edges keep their twins
+    (renamed through ``move``), the two slot-2 half-edges are each other's twins."""
+    F, W, move = mesh.F, mesh.W, mesh.move
+    t3 = 3 * t
+    u3 = 3 * u
+    old = np.concatenate([t3 + _PREV.take(i), u3 + _NEXT.take(j), u3 + _PREV.take(j), t3 + _NEXT.take(i)])
+    nh = np.concatenate([t3, t3 + 1, u3, u3 + 1])       # c->a, a->d, d->b, b->c
+    tw = W.take(old)
+    move[old] = nh
+    F[t3] = c
+    F[t3 + 1] = a
+    F[t3 + 2] = d
+    F[u3] = d
+    F[u3 + 1] = b
+    F[u3 + 2] = c
+    W[t3 + 2] = u3 + 2
+    W[u3 + 2] = t3 + 2
+    has = tw >= 0
+    mt = np.where(has, move.take(np.where(has, tw, 0)), -1)
+    W[nh] = mt
+    W[mt[has]] = nh[has]
+    move[old] = old
 
 
 def extract(V, W):
