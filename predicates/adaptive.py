@@ -27,6 +27,7 @@ filter can decide on; everything else is validated before it is used.
 
 from __future__ import annotations
 
+import math
 import sys
 
 from . import exact as _exact
@@ -126,9 +127,57 @@ def _float_of(det_and_shift) -> float:
     return -value if negative else value
 
 
-def _ldexp(mantissa: float, exponent: int) -> float:
-    import math
-    return math.ldexp(mantissa, exponent)
+_ldexp = math.ldexp
+_frexp = math.frexp
+
+
+_DEGREE = {"orient2d": 2, "incircle": 4, "orient3d": 3, "insphere": 5}
+_MAX = sys.float_info.max
+# A finite filter bound below this means every coordinate difference is tiny: the
+# underflow guard, not the determinant, decided the failure, so a rescaled filter
+# may succeed (a cheap test on the hard path, which it must not slow down).
+_TINY_BOUND = 2.0 ** -600
+
+
+def _rescaled_filter(name, values):
+    """Stage A again on ``values * 2**k``, for inputs too large or too small for it.
+
+    The determinants are homogeneous (degree d) in coordinates that are all
+    scaled alike, so the sign is unchanged; multiplying by a power of two is
+    exact while no value becomes subnormal, which is checked.  ``k`` brings the
+    largest magnitude to [0.5, 1).  Returns ``(value, "A")``, the value scaled
+    back (clamped to the finite range), or None when scaling cannot help
+    (mixed scales) or the filter still cannot decide.
+    """
+    top, bottom = max(values), min(values)
+    big = top if top > -bottom else -bottom
+    if big == 0.0:
+        return None
+    k = -_frexp(big)[1]
+    if k == 0 or _frexp(min([abs(v) for v in values if v]))[1] + k < -1021:
+        return None
+    scaled = [_ldexp(v, k) for v in values]
+    if name == "orient2d":
+        det, bound = orient2d_terms(*scaled)
+        decided = det * det > bound
+    else:
+        det, bound = _TERMS[name](*scaled)[:2]
+        decided = det > bound or -det > bound
+    if not decided:
+        return None
+    _COUNTS[name]["A"] += 1
+    try:
+        value = _ldexp(det, -k * _DEGREE[name])
+    except OverflowError:
+        value = _MAX if det > 0 else -_MAX
+    if value == 0.0:
+        value = 5e-324 if det > 0 else -5e-324
+    return value, "A"
+
+
+def _exact_or_rescaled(name, values):
+    """The slow path after validation: the rescaled filter, then the exact stage."""
+    return _rescaled_filter(name, values) or _exact_stage(name, values)
 
 
 def _exact_stage(name, values):
@@ -194,9 +243,9 @@ def _orient2d_slow(args):
 
 
 def _orient2d_adapt(values):
-    """Stages B, C, D (or exact, out of range) on validated finite floats."""
+    """Stages B, C, D (or, out of range, the rescaled filter and exact) on validated floats."""
     if not _in_range(values, ORIENT2D_RANGE):
-        return _exact_stage("orient2d", values)
+        return _exact_or_rescaled("orient2d", values)
     counts = _COUNTS["orient2d"]
     ax, ay, bx, by, cx, cy = values
     acx, acxtail = two_diff(ax, cx)
@@ -277,7 +326,8 @@ def incircle(ax=_MISSING, ay=_MISSING, bx=_MISSING, by=_MISSING, cx=_MISSING, cy
         if det > errbound or -det > errbound:
             return det
         if errbound < _INF:
-            return _exact_stage("incircle", [ax, ay, bx, by, cx, cy, dx, dy])[0]
+            values = [ax, ay, bx, by, cx, cy, dx, dy]
+            return (_exact_or_rescaled if errbound < _TINY_BOUND else _exact_stage)("incircle", values)[0]
     return _incircle_slow(_given((ax, ay, bx, by, cx, cy, dx, dy) + extra))[0]
 
 
@@ -319,7 +369,7 @@ def _incircle_filter(values):
 
 
 def _incircle_slow(args):
-    return _exact_stage("incircle", check_scalars("incircle", args))
+    return _exact_or_rescaled("incircle", check_scalars("incircle", args))
 
 
 # --------------------------------------------------------------------------- orient3d
@@ -363,7 +413,8 @@ def orient3d(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz
         if det > errbound or -det > errbound:
             return det
         if errbound < _INF:
-            return _exact_stage("orient3d", [ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz])[0]
+            values = [ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz]
+            return (_exact_or_rescaled if errbound < _TINY_BOUND else _exact_stage)("orient3d", values)[0]
     return _orient3d_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz) + extra))[0]
 
 
@@ -378,7 +429,7 @@ def orient3d_stage(*args):
 
 
 def _orient3d_slow(args):
-    return _exact_stage("orient3d", check_scalars("orient3d", args))
+    return _exact_or_rescaled("orient3d", check_scalars("orient3d", args))
 
 
 # --------------------------------------------------------------------------- insphere
@@ -455,8 +506,8 @@ def insphere(ax=_MISSING, ay=_MISSING, az=_MISSING, bx=_MISSING, by=_MISSING, bz
         if det > errbound or -det > errbound:
             return det
         if errbound < _INF:
-            return _exact_stage("insphere", [ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz,
-                                             ex, ey, ez])[0]
+            values = [ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez]
+            return (_exact_or_rescaled if errbound < _TINY_BOUND else _exact_stage)("insphere", values)[0]
     return _insphere_slow(_given((ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez) + extra))[0]
 
 
@@ -471,4 +522,7 @@ def insphere_stage(*args):
 
 
 def _insphere_slow(args):
-    return _exact_stage("insphere", check_scalars("insphere", args))
+    return _exact_or_rescaled("insphere", check_scalars("insphere", args))
+
+
+_TERMS = {"incircle": incircle_terms, "orient3d": orient3d_terms, "insphere": insphere_terms}

@@ -13,8 +13,8 @@ the decisions of the ``*_terms`` functions.
 
 from __future__ import annotations
 
+import math
 import warnings
-from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -50,6 +50,18 @@ def palette_cases(name, rng, count):
         yield args
 
 
+def rescaled(args):
+    """The coordinates times 2**k with the largest magnitude brought to [0.5, 1) (as the
+    adaptive predicates' rescaled filter does for inputs too large or too small)."""
+    k = -math.frexp(max(abs(v) for v in args))[1]
+    return [math.ldexp(v, k) for v in args]
+
+
+def decides(name, args) -> bool:
+    det, bound = TERMS[name](*args)
+    return det * det > bound if name == "orient2d" else (det > bound or -det > bound)
+
+
 def filter_saw_nonfinite(name, args) -> bool:
     """Replay the filter on numpy float64 scalars; True iff an intermediate overflowed or was NaN."""
     with np.errstate(over="raise", invalid="raise", under="ignore"):
@@ -66,7 +78,7 @@ def test_filter_never_decides_on_a_nonfinite_intermediate(name):
     stage_fn = getattr(predicates, f"{name}_stage")
     public = getattr(predicates, name)
     exact_fn = getattr(exact, name)
-    seen_nonfinite = decided = 0
+    seen_nonfinite = decided = rescued = 0
     with warnings.catch_warnings():
         warnings.simplefilter("error")       # no RuntimeWarning may leak from a scalar predicate
         for args in palette_cases(name, rng, 1500):
@@ -76,10 +88,13 @@ def test_filter_never_decides_on_a_nonfinite_intermediate(name):
             assert (public(*args) > 0) - (public(*args) < 0) == want
             if filter_saw_nonfinite(name, args):
                 seen_nonfinite += 1
-                assert stage != "A", f"{name} filter decided on a non-finite intermediate: {args}"
+                if stage == "A":      # only the rescaled filter may decide, and on finite values
+                    assert not filter_saw_nonfinite(name, rescaled(args)), args
+                    assert decides(name, rescaled(args)), args
+                    rescued += 1
             decided += stage == "A"
     # the palette must actually reach both regimes, or the test proves nothing
-    assert seen_nonfinite > 100 and decided > 50
+    assert seen_nonfinite > 100 and decided > 50 and rescued > 10
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -97,7 +112,7 @@ def test_issue8_mixed_scale_incircle_zero_times_inf_defers():
         args = [*P[a], *P[b], *P[c], *P[d]]
         assert filter_saw_nonfinite("incircle", args)
         value, stage = predicates.incircle_stage(*args)
-        assert stage != "A"
+        assert stage == "exact"           # mixed scales: rescaling cannot help either
         assert (value > 0) - (value < 0) == exact.incircle(*args) == oracles.incircle(*args)
 
 
@@ -108,12 +123,11 @@ def test_fast_path_takes_the_decisions_of_the_terms_function(name):
     cases = list(palette_cases(name, rng, 400)) + [rng.random(ARITY[name]).tolist() for _ in range(400)]
     for args in cases:
         det, bound = TERMS[name](*args)
-        decides = det * det > bound if name == "orient2d" else (det > bound or -det > bound)
         value = public(*args)
-        if decides:
+        if decides(name, args):
             assert value == det or (value != value and det != det), args
-        else:
-            assert predicates.__dict__[f"{name}_stage"](*args)[1] != "A"
+        elif predicates.__dict__[f"{name}_stage"](*args)[1] == "A":
+            assert decides(name, rescaled(args)), args
 
 
 def test_orient2d_square_overflow_is_the_one_decision_with_an_infinite_intermediate():

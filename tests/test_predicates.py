@@ -266,7 +266,10 @@ def test_exact_determinant_value(args):
 
 def test_stage_counts_accumulate():
     P.reset_stage_counts()
-    P.orient2d(0.0, 0.0, 0.0, 5e-324, 5e-324, 0.0)
+    P.orient2d(0.0, 0.0, 5e-324, 5e-324, 1e-323, 1e-323)    # collinear subnormals: exact stage
     P.orient2d_stage(0.0, 0.0, 1.0, 0.0, 0.0, 1.0)
     counts = P.stage_counts()["orient2d"]
     assert counts["exact"] == 1 and counts["A"] == 1
+    P.orient2d(0.0, 0.0, 0.0, 5e-324, 5e-324, 0.0)           # easy once rescaled by 2**1073
+    counts = P.stage_counts()["orient2d"]
+    assert counts["exact"] == 1 and counts["A"] == 2
