@@ -20,7 +20,8 @@
 [5] scalar ``predicates.*`` on hard input (every row undecided by the float
     filter), all four predicates, against ``predicates.exact`` alone on the
     same rows (issue 8: at most 1.1x, the adaptive path never much slower than
-    the exact evaluation it falls back to);
+    the exact evaluation it falls back to), and easy rows scaled by 2**700 and
+    2**-700 against unit scale (reported: the rescaled scalar filter);
 with ``pyrobust_predicates`` on the same inputs for context.
 
 Timings are the best of ``--repeat`` runs with ``time.perf_counter``, the
@@ -362,6 +363,26 @@ def bench_scalar_fallback(args, rng, failures):
                 "microseconds per call",
                 ["predicate", "input", "calls", f"stages {'/'.join(predicates.STAGES)}", "adaptive us",
                  "exact us", "ratio", "target", "result"], rows)
+    rows = []
+    for predicate, (dim, npts) in CLIFF_ARITY.items():
+        unit = rng.random((args.n_scalar_hard, dim * npts))
+        inputs = {"unit": [tuple(r) for r in unit.tolist()]}
+        for label, scale in (("x 2**700", 2.0 ** 700), ("x 2**-700", 2.0 ** -700)):
+            inputs[label] = [tuple(r) for r in (unit * scale).tolist()]
+        f = getattr(predicates, predicate)
+        times = {k: v / len(unit) for k, v in
+                 interleaved(args.scalar_repeat, {k: calls(f, rows_) for k, rows_ in inputs.items()}).items()}
+        exact_us = interleaved(args.scalar_repeat, {"x": calls(getattr(predicates.exact, predicate),
+                                                               inputs["x 2**700"])})["x"] / len(unit) * 1e6
+        for label in ("x 2**700", "x 2**-700"):
+            ratio = times[label] / times["unit"]
+            # reported only: issue 8's 2x target is for rows of *_signs (section [4]); a scalar
+            # call out of the filter's range pays validation and a rescaled filter in Python
+            rows.append([predicate, label, f"{len(unit):,}", f"{times[label] * 1e6:.3f}",
+                         f"{times['unit'] * 1e6:.3f}", f"{ratio:.2f}x", f"{exact_us:.3f}"])
+    print_table("[5] scalar predicates on easy random rows scaled by 2**700 and 2**-700 vs the same rows "
+                "at unit scale, microseconds per call",
+                ["predicate", "scale", "calls", "scaled us", "unit us", "ratio", "exact us (x 2**700)"], rows)
 
 
 CLIFF_ARITY = {"orient2d": (2, 3), "incircle": (2, 4), "orient3d": (3, 4), "insphere": (3, 5)}
@@ -410,7 +431,7 @@ def bench_cliffs(args, rng, failures):
                 target, ok = "<= 2x", ratio <= 2.0
             if not ok:
                 failures.append(f"[4] {predicate} {case}: {us:.3f} us/row ({ratio:.1f}x unit)")
-            stage_names = ("A", "scaled", "B", "exact")
+            stage_names = ("A", "A2", "B", "exact")
             rows.append([predicate, case, f"{n:,}", f"{us:.3f}", f"{ratio:.2f}x", target,
                          verdict(ok) if target != "-" and target != "report" else "-",
                          "/".join(str(stats.counts.get(s, 0)) for s in stage_names)])
@@ -428,7 +449,7 @@ def bench_cliffs(args, rng, failures):
     if not ok:
         failures.append(f"[4] orient2d memory on collinear rows: {ratio:.2f}x the inputs")
     print_table("[4] vectorized cliffs: microseconds per row, ratio against the same predicate's unit-scale "
-                "rows (stages A/scaled/B/exact)",
+                "rows (stages A/A2/B/exact)",
                 ["predicate", "case", "rows", "us/row", "vs unit", "target", "result", "stages"], rows)
     print_table("[4] peak memory of orient2d_signs on exactly collinear rows (tracemalloc; one run, "
                 "traced, so slower than untraced)",
