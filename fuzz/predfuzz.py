@@ -30,6 +30,7 @@ __all__ = ["resolve_impl", "classify", "judge_predicate_case", "PredicateResult"
            "MISMATCH_KINDS"]
 
 MISMATCH_KINDS = ("flipped", "false-zero", "missed-zero", "nan", "exception")
+_BLOCK = 500   # the largest block of one family in the rotation
 
 
 def resolve_impl(impl: str, *, label: str = "impl"):
@@ -86,7 +87,11 @@ def judge_predicate_case(impl: str, predicate: str, args, *, negated: bool = Fal
 
 @dataclass
 class PredicateResult:
-    """Counts of a predicate fuzzing run (family -> {"cases", "mismatches", kind: n}) and stored files."""
+    """Counts of a predicate fuzzing run (family -> {"cases", "mismatches", kind: n}) and stored files.
+
+    ``first_mismatch`` is the number of cases run up to and including the
+    first mismatch (None when there was none): how fast the run found a bug.
+    """
 
     impl: str
     predicate: str
@@ -95,6 +100,7 @@ class PredicateResult:
     cases: int = 0
     seconds: float = 0.0
     new_reproducers: list = field(default_factory=list)
+    first_mismatch: int | None = None
 
     @property
     def exit_status(self) -> int:
@@ -119,20 +125,43 @@ def _simplify_args(function, exact, args, kind, *, negated, seconds=2.0):
     return best
 
 
+def _store_reproducer(corpus_dir, signature, function, exact, args, expected, got, *, negated, convention,
+                      seed, block, row):
+    """Write one mismatch (before and after simplifying its coordinates); return its path."""
+    impl, predicate, family, kind = signature
+    path = _corpus.reproducer_path(corpus_dir, signature)
+    record = {"format": _corpus.FORMAT, "kind": "predicate", "impl": impl, "predicate": predicate,
+              "convention": convention, "family": family, "mismatch": kind, "seed": seed,
+              "block": block, "row": row, "args": args, "expected": expected,
+              "got": got, "shrunk": False,
+              "python": _corpus.predicate_snippet(impl, predicate, args, expected, negated=negated)}
+    _corpus.write_json_atomic(path, record)
+    simple = _simplify_args(function, exact, args, kind, negated=negated)
+    _, expected2, got2 = classify(function, exact, simple, negated=negated)
+    record.update(args=simple, original_args=args, expected=expected2, got=got2, shrunk=True,
+                  python=_corpus.predicate_snippet(impl, predicate, simple, expected2, negated=negated))
+    _corpus.write_json_atomic(path, record)
+    return path
+
+
 def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int = 0,
                     convention: str = "shewchuk", families=PREDICATE_FAMILIES, corpus=None,
                     quiet: bool = False, progress: bool | None = None, out=None,
-                    workers: int = 1, timeout: float = 10.0) -> PredicateResult:
+                    stop_on_mismatch: bool = False, workers: int = 1, timeout: float = 10.0) -> PredicateResult:
     """Compare ``impl`` with ``predicates.exact.<predicate>`` on ``cases`` adversarial argument tuples.
 
-    Families run in rotation, in blocks; each new mismatch signature is stored
+    Families run in rotation, in blocks of at most 500 cases and small enough
+    that every family gets its share of a short run (``cases=50`` over nine
+    families: blocks of 6); each new mismatch signature is stored
     in ``corpus`` (a directory) when given.  Prints a family x kind table to
-    ``out``.  ``impl`` may also be an ``exec:``/``ctypes:`` spec of the
-    conformance gate; those, and every impl when ``workers > 1``, are answered
-    a block at a time in child processes, ``workers`` blocks at once, each
-    answer within ``timeout`` seconds (``fuzz.predfeed``; the counts do not
-    depend on ``workers``).  Raises ``ValueError`` for a bad impl, predicate,
-    convention, family, count, worker count or timeout.
+    ``out``.  ``stop_on_mismatch`` ends the run at the first mismatch (its
+    ``cases`` then counts the cases run).  ``impl`` may also be an
+    ``exec:``/``ctypes:`` spec of the conformance gate; those, and every impl
+    when ``workers > 1``, are answered a block at a time in child processes,
+    ``workers`` blocks at once, each answer within ``timeout`` seconds
+    (``fuzz.predfeed``; the counts do not depend on ``workers``).  Raises
+    ``ValueError`` for a bad impl, predicate, convention, family, count,
+    worker count or timeout.
     """
     from tqdm import tqdm
 
@@ -144,6 +173,8 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
     if not (isinstance(cases, int) and cases >= 1):
         raise ValueError(f"cases must be an integer >= 1, got {cases!r}")
     families = tuple(families)
+    if not families:
+        raise ValueError("families must name at least one predicate family")
     for family in families:
         if family not in PREDICATE_FAMILIES:
             raise ValueError(f"unknown predicate family {family!r}; choose from {', '.join(PREDICATE_FAMILIES)}")
@@ -164,7 +195,7 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
             if data.get("kind") == "predicate":
                 known.add((data["impl"], data["predicate"], data["family"], data["mismatch"]))
     show = progress if progress is not None else (not quiet and sys.stderr.isatty())
-    block = 500
+    block = min(_BLOCK, -(-cases // len(families)))
     feed = block_feed(function, adapter, predicate, families, cases=cases, block=block, seed=seed, workers=workers)
     start = time.monotonic()
     with tqdm(total=cases, unit="case", file=sys.stderr, disable=not show, desc=f"fuzz {impl}") as bar:
@@ -178,33 +209,30 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
                 kind, expected, got = classify(answering, exact, args, negated=negated)
                 if kind is None:
                     continue
+                if stop_on_mismatch:
+                    count = offset + 1
+                if result.first_mismatch is None:
+                    result.first_mismatch = done + offset + 1
                 row_table["mismatches"] += 1
                 row_table[kind] = row_table.get(kind, 0) + 1
                 result.mismatches += 1
                 signature = (impl, predicate, family, kind)
-                if corpus_dir is None or signature in known:
-                    continue
-                known.add(signature)
-                path = _corpus.reproducer_path(corpus_dir, signature)
-                record = {"format": _corpus.FORMAT, "kind": "predicate", "impl": impl, "predicate": predicate,
-                          "convention": convention, "family": family, "mismatch": kind, "seed": seed,
-                          "block": block_index, "row": offset, "args": args, "expected": expected,
-                          "got": got, "shrunk": False,
-                          "python": _corpus.predicate_snippet(impl, predicate, args, expected, negated=negated)}
-                _corpus.write_json_atomic(path, record)
-                simple = _simplify_args(function, exact, args, kind, negated=negated)
-                _, expected2, got2 = classify(function, exact, simple, negated=negated)
-                record.update(args=simple, original_args=args, expected=expected2, got=got2, shrunk=True,
-                              python=_corpus.predicate_snippet(impl, predicate, simple, expected2,
-                                                               negated=negated))
-                _corpus.write_json_atomic(path, record)
-                result.new_reproducers.append(path)
+                if corpus_dir is not None and signature not in known:
+                    known.add(signature)
+                    result.new_reproducers.append(
+                        _store_reproducer(corpus_dir, signature, function, exact, args, expected, got,
+                                          negated=negated, convention=convention, seed=seed,
+                                          block=block_index, row=offset))
+                if stop_on_mismatch:
+                    break
             row_table["cases"] += count
             result.cases += count
             done += count
             block_index += 1
             bar.update(count)
             bar.set_postfix(mismatches=result.mismatches, refresh=False)
+            if stop_on_mismatch and result.mismatches:
+                break
     result.seconds = time.monotonic() - start
     print(format_predicate_summary(result, families), file=out)
     return result
@@ -232,7 +260,8 @@ def format_predicate_summary(result: PredicateResult, families) -> str:
              f"{result.cases} cases, {result.seconds:.1f} s", fmt(head), "  ".join("-" * w for w in widths)]
     lines.extend(fmt(r) for r in rows)
     stored = len(result.new_reproducers)
-    lines.append(f"{result.mismatches} mismatch{'es' if result.mismatches != 1 else ''}; "
+    first = f" (the first at case {result.first_mismatch})" if result.first_mismatch else ""
+    lines.append(f"{result.mismatches} mismatch{'es' if result.mismatches != 1 else ''}{first}; "
                  f"{stored} new reproducer{'s' if stored != 1 else ''} stored")
     for path in result.new_reproducers:
         lines.append(f"  {path}")

@@ -37,6 +37,13 @@ Families (``FAMILIES``), each with its knobs (``family_knobs(name)``):
                           later points solved to lie almost exactly on a line or circle through
                           earlier ones (``ulps`` of jitter).
 
+Predicate-argument families (``PREDICATE_FAMILIES``): ``uniform``,
+``near-degenerate``, ``ulp-grid``, ``duplicates``, ``huge``, ``tiny``,
+``offset``, ``mixed-exponents``, ``exponent-palette`` and ``filter-edge``
+(a short hill climb towards inputs on which the float determinant errs by a
+large share of Shewchuk's stage-A bound, with a wrong sign: what a filter
+with too small an error-bound constant gets wrong; see :func:`filter_edge_tuple`).
+
 The exponent palette is also a predicate-argument family (``exponent-palette``):
 each coordinate's magnitude is drawn from ``PALETTE`` (all from one entry, or
 each independently), then one coordinate is solved exactly so that the
@@ -55,7 +62,7 @@ import numpy as np
 
 __all__ = [
     "FAMILIES", "PREDICATE_FAMILIES", "PREDICATE_ARITY", "family_knobs", "generate", "points",
-    "generate_predicate_args", "predicate_args", "PALETTE", "palette_value", "palette_tuple", "solve_degenerate",
+    "generate_predicate_args", "predicate_args", "PALETTE", "palette_value", "palette_tuple", "solve_degenerate", "filter_edge_tuple",
 ]
 
 _ULP = 2.0 ** -53  # spacing of doubles in [0.5, 1)
@@ -394,8 +401,14 @@ def _palette_entries(src, count: int, group: int, predicate: str | None = None) 
 
     When all share one entry, it is half of the time ``predicate``'s own
     underflow boundary, the corner a filter without an underflow guard gets wrong.
+    A fourth mode gives each group an extreme entry, tiny or huge, so that one
+    lift underflows to 0 while another overflows (0 * inf in a bound).
     """
-    mode = src.integers(0, 2)
+    mode = src.integers(0, 3)
+    if mode == 3:
+        extremes = ("zero", "subnormal", -1022, -540, 511, 1000)
+        per = [extremes[src.integers(0, len(extremes) - 1)] for _ in range(-(-count // group))]
+        return [per[i // group] for i in range(count)]
     if mode == 0:
         if predicate is not None and src.integers(0, 1):
             return [_OWN_BOUNDARY[predicate]] * count
@@ -454,6 +467,89 @@ def _palette_through_origin(src, k: int, dim: int) -> list:
             last = float(sum(np.float64(m) * x for m, x in zip(slopes, free)))
         coords += free + [last if math.isfinite(last) else 0.0]
     return coords
+
+
+def _edge_value(src, low: int, high: int) -> float:
+    """A double of magnitude about 2**[low, high]; mostly with a significand just above 1,
+    where one rounding costs a relative error of nearly the full 2**-53."""
+    if src.integers(0, 9) < 7:
+        significand = 1.0 + math.ldexp(src.integers(0, 255), -52)
+    else:
+        significand = 1.0 + src.unit()
+    return (1 - 2 * src.integers(0, 1)) * math.ldexp(significand, src.integers(low, high))
+
+
+def _edge_score(predicate, coords):
+    """(how far the float determinant errs in the direction of its own sign, over Shewchuk's stage-A
+    bound; whether that sign is wrong), from exact arithmetic."""
+    import predicates.exact
+    from .stage_a import BOUND_A, TERMS
+
+    det, permanent, _ = TERMS[predicate](*coords)
+    if not (det and math.isfinite(det) and 0 < permanent < math.inf):
+        return -1.0, False
+    d, shift = getattr(predicates.exact, f"{predicate}_det")(*coords)
+    exact = Fraction(int(d), 1 << int(shift))
+    own = 1 if det > 0 else -1
+    score = own * (Fraction(det) - exact) / Fraction(BOUND_A[predicate] * permanent)
+    return float(score), (exact > 0) - (exact < 0) != own
+
+
+FILTER_EDGE_STEPS = 60   # hill-climbing moves per filter-edge case (about 20 ms of exact arithmetic)
+
+
+def filter_edge_tuple(src, predicate: str, *, steps: int = FILTER_EDGE_STEPS) -> list:
+    """Arguments on which ``predicate``'s float determinant errs by as much of its error bound as a
+    short hill climb can make it, with a wrong sign when it can.
+
+    Points of magnitude about 1 with significands just above a power of two,
+    the last one small with random bits (so that every difference rounds),
+    one coordinate solved onto the degenerate set; then ``steps`` random moves
+    of the other coordinates (by 1 to 2**30 ulps, or redrawn), each followed by
+    re-solving and a nudge of up to 2 ulps, keep the move when the float error
+    towards the float sign grows.  Returns the best case whose float sign is
+    wrong (largest ``|det| / bound``), else the last one: the inputs that a
+    filter with too small an error-bound constant gets wrong.
+    """
+    k, dim = PREDICATE_ARITY[predicate]
+    size = k * dim
+    free = size - dim
+    coords = [_edge_value(src, -1, 1) for _ in range(free)] + [_edge_value(src, -40, -10) for _ in range(dim)]
+    solved = src.integers(0, free - 1)
+    x = solve_degenerate(predicate, coords, solved)
+    if x is not None:
+        coords[solved] = x
+    current, _ = _edge_score(predicate, coords)
+    best, best_ratio = None, -1.0
+    for _ in range(steps):
+        trial = list(coords)
+        j = src.integers(0, size - 1)
+        if j == solved:
+            continue
+        if src.integers(0, 1):
+            moved = trial[j] + (1 - 2 * src.integers(0, 1)) * math.ulp(trial[j]) * src.integers(
+                1, 1 << src.integers(0, 30))
+            trial[j] = moved if math.isfinite(moved) else trial[j]
+        else:
+            trial[j] = _edge_value(src, -40, -10) if j >= free else _edge_value(src, -1, 1)
+        x = solve_degenerate(predicate, trial, solved)
+        if x is None:
+            continue
+        trial[solved] = _step_ulps(x, src.integers(-2, 2))
+        score, wrong = _edge_score(predicate, trial)
+        if wrong and _bound_ratio(predicate, trial) > best_ratio:
+            best, best_ratio = trial, _bound_ratio(predicate, trial)
+        if score > current:
+            coords, current = trial, score
+    return best if best is not None else coords
+
+
+def _bound_ratio(predicate, coords) -> float:
+    """|det| over Shewchuk's stage-A bound, both in float arithmetic."""
+    from .stage_a import BOUND_A, TERMS
+
+    det, permanent, _ = TERMS[predicate](*coords)
+    return abs(det) / (BOUND_A[predicate] * permanent)
 
 
 def _exponent_palette(src, n, *, ulps=1):
@@ -624,7 +720,7 @@ def points(family: str, *, min_size: int = 3, max_size: int = 50, **knobs):
 PREDICATE_ARITY = {"orient2d": (3, 2), "incircle": (4, 2), "orient3d": (4, 3), "insphere": (5, 3)}
 PREDICATE_FAMILIES: tuple[str, ...] = (
     "uniform", "near-degenerate", "ulp-grid", "duplicates", "huge", "tiny", "offset", "mixed-exponents",
-    "exponent-palette")
+    "exponent-palette", "filter-edge")
 
 # Kettner-style fixed configurations: far points exactly on a line / circle /
 # plane / sphere that passes through (0.5, 0.5[, 0.5]); the last point is then
@@ -709,6 +805,9 @@ def _build_predicate_args(src, predicate, family, count, ulps):
         tuples = _degenerate_tuples(src, predicate, count, ulps, mixed_base)
     elif family == "exponent-palette":
         rows = [palette_tuple(src, predicate, ulps=ulps) for _ in range(count)]
+        tuples = np.array(rows, dtype=np.float64).reshape(count, k, dim)
+    elif family == "filter-edge":
+        rows = [filter_edge_tuple(src, predicate, steps=FILTER_EDGE_STEPS) for _ in range(count)]
         tuples = np.array(rows, dtype=np.float64).reshape(count, k, dim)
     else:  # pragma: no cover - validated before
         raise AssertionError(family)

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import predicates
 import predicates.exact
-from fuzz.strategies import palette_tuple
+from fuzz.strategies import filter_edge_tuple, palette_tuple
 
 SEED = "circumspect-conformance-v1"
 CASES_PER_GROUP = 150
@@ -51,7 +51,7 @@ DIM = {"orient2d": 2, "incircle": 2, "orient3d": 3, "insphere": 3}
 NEAR_FAMILY = {"orient2d": "near_collinear", "incircle": "near_cocircular",
                "orient3d": "near_coplanar", "insphere": "near_cospherical"}
 COMMON_FAMILIES = ("ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent",
-                   "exponent_palette")
+                   "exponent_palette", "filter_edge")
 
 TINY = 2.0 ** -1074          # the smallest subnormal
 U53 = 2.0 ** -53             # the spacing of doubles in [0.5, 1)
@@ -490,11 +490,14 @@ def gen_mixed_exponent(rng, predicate, k):
 
 
 # Reproducers from issue 8, kept as the first case of their palette group: an
-# orient3d query near 2**-357 that a filter without an underflow guard gets wrong.
+# orient3d query near 2**-357 that a filter without an underflow guard gets
+# wrong, and the mixed-scale incircle query (0 * inf in a lift-product bound).
 PALETTE_REPRODUCERS = {
     "orient3d": ("-0x1.4p-357", "-0x1.cp-359", "0x1.4p-359", "-0x1.1p-357", "-0x1.cp-358", "0x1.4p-359",
                  "-0x1.4fffffffffffdp-357", "-0x1.4p-357", "0x1.cp-357", "-0x1.4p-357", "-0x1.5p-357",
                  "0x1.ap-357"),
+    "incircle": ((0.0).hex(), (1e-300).hex(), (1e155).hex(), (0.0).hex(), (1.0).hex(), (1e134).hex(),
+                 (0.0).hex(), (0.0).hex()),
 }
 
 
@@ -507,6 +510,9 @@ class _RandomSource:
     def integers(self, low: int, high: int) -> int:
         return self.rng.randint(low, high)
 
+    def unit(self) -> float:
+        return self.rng.random()
+
 
 def gen_exponent_palette(rng, predicate, k):
     """Each coordinate's magnitude from the exponent palette (``fuzz.strategies.PALETTE``), one
@@ -516,7 +522,16 @@ def gen_exponent_palette(rng, predicate, k):
     return tuple(palette_tuple(_RandomSource(rng), predicate, ulps=2))
 
 
-GENERATORS = {"exponent_palette": gen_exponent_palette, "ulp_grid": gen_ulp_grid, "exact_degenerate": gen_exact_degenerate,
+EDGE_STEPS = 100     # a longer climb than the fuzzer's default: the corpus is built once
+
+
+def gen_filter_edge(rng, predicate, k):
+    """Inputs on which the float determinant errs by a large share of its stage-A bound, the sign
+    wrong where a short hill climb finds one (``fuzz.strategies.filter_edge_tuple``)."""
+    return tuple(filter_edge_tuple(_RandomSource(rng), predicate, steps=EDGE_STEPS))
+
+
+GENERATORS = {"filter_edge": gen_filter_edge, "exponent_palette": gen_exponent_palette, "ulp_grid": gen_ulp_grid, "exact_degenerate": gen_exact_degenerate,
               "subnormal": gen_subnormal, "near_overflow": gen_near_overflow,
               "mixed_exponent": gen_mixed_exponent}
 for _name in NEAR_FAMILY.values():

@@ -33,10 +33,11 @@ from circumspect_cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "scripts" / "make_conformance_corpus.py"
-_COMMON = {"ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent", "exponent_palette"}
+_COMMON = {"ulp_grid", "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent", "exponent_palette",
+           "filter_edge"}
 ISSUE_FAMILIES = {"orient2d": {"near_collinear"} | _COMMON, "incircle": {"near_cocircular"} | _COMMON,
                   "orient3d": {"near_coplanar"} | _COMMON, "insphere": {"near_cospherical"} | _COMMON}
-PER_PREDICATE = 150 * 7     # cases per predicate in the shipped corpus
+PER_PREDICATE = 150 * 8     # cases per predicate in the shipped corpus
 
 
 @pytest.fixture(scope="module")
@@ -229,7 +230,7 @@ def test_cli_default_run_passes_and_prints_the_table():
     assert status == 0
     assert "PASS" in out and "A/B/C/D/exact" in out
     assert sum(1 for line in out.splitlines() if line.startswith(("orient2d ", "incircle ", "orient3d ",
-                                                                   "insphere "))) == 28
+                                                                   "insphere "))) == 32
 
 
 def test_gate_catches_a_broken_vectorized_path(corpus, monkeypatch):

@@ -26,10 +26,10 @@ def sometimes_raises(*args):
 
 @pytest.mark.parametrize("predicate", sorted(PREDICATE_ARITY))
 def test_naive_predicates_mismatch_and_ours_do_not(predicate, tmp_path):
-    naive = predfuzz.fuzz_predicates(f"predicates.naive:{predicate}", predicate, cases=1600,
+    naive = predfuzz.fuzz_predicates(f"predicates.naive:{predicate}", predicate, cases=600,
                                      corpus=tmp_path, out=io.StringIO())
     assert naive.mismatches > 0 and naive.exit_status == 1
-    ours = predfuzz.fuzz_predicates(f"predicates:{predicate}", predicate, cases=1600,
+    ours = predfuzz.fuzz_predicates(f"predicates:{predicate}", predicate, cases=600,
                                     out=io.StringIO())
     assert ours.mismatches == 0 and ours.exit_status == 0
     # Every stored reproducer is a genuine mismatch against the exact sign.
@@ -84,3 +84,22 @@ def test_pyrobust_incircle_is_caught():
     result = predfuzz.fuzz_predicates("pyrobust_predicates:incircle", "incircle", cases=2000,
                                       families=("near-degenerate",), out=io.StringIO())
     assert result.mismatches > 0
+
+
+def test_a_short_run_rotates_over_every_family():
+    # Issue 9: with blocks of 500, --cases 50 tested the first family only.
+    result = predfuzz.fuzz_predicates("predicates:orient2d", "orient2d", cases=50, out=io.StringIO())
+    counts = {family: row["cases"] for family, row in result.table.items()}
+    assert set(counts) == set(predfuzz.PREDICATE_FAMILIES) and sum(counts.values()) == 50
+    assert min(counts.values()) >= 50 // len(counts) - 1 and max(counts.values()) <= -(-50 // len(counts))
+
+
+def test_first_mismatch_and_stop_on_mismatch():
+    full = predfuzz.fuzz_predicates("predicates.naive:incircle", "incircle", cases=900, out=io.StringIO())
+    stopped = predfuzz.fuzz_predicates("predicates.naive:incircle", "incircle", cases=900, stop_on_mismatch=True,
+                                       out=io.StringIO())
+    assert full.first_mismatch is not None and full.mismatches > 1
+    # The same cases in the same order: the stopped run ends exactly at the first mismatch.
+    assert stopped.first_mismatch == stopped.cases == full.first_mismatch and stopped.mismatches == 1
+    ours = predfuzz.fuzz_predicates("predicates:incircle", "incircle", cases=90, out=io.StringIO())
+    assert ours.first_mismatch is None

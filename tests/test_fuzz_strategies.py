@@ -169,3 +169,57 @@ def test_ulp_grid_predicate_args_far_points_are_exactly_on_the_circle():
 @given(S.predicate_args("insphere", "offset"), st.just(None))
 def test_predicate_args_strategy(args, _):
     assert len(args) == 15 and all(isinstance(a, float) for a in args)
+
+
+def _palette_magnitude_ok(x):
+    """Is |x| zero, subnormal, or within a few binades of a palette exponent (or a solved value)?"""
+    if x == 0 or abs(x) < 2.0 ** -1022:
+        return True
+    e = np.frexp(abs(x))[1] - 1
+    return any(abs(e - p) <= 3 for p in S.PALETTE if isinstance(p, int))
+
+
+def test_exponent_palette_args_span_the_palette_and_are_nearly_degenerate():
+    import predicates
+    for predicate in sorted(S.PREDICATE_ARITY):
+        rows = S.generate_predicate_args(predicate, "exponent-palette", np.random.default_rng(11), count=300)
+        values = rows.ravel().tolist()
+        # Every palette entry shows up, at least in the coordinates that were not solved.
+        assert any(v == 0 for v in values) and any(0 < abs(v) < 2.0 ** -1022 for v in values)
+        for p in S.PALETTE[2:]:
+            assert any(v and abs(np.frexp(abs(v))[1] - 1 - p) <= 2 for v in values), (predicate, p)
+        # Most coordinates come straight from the palette (solved ones and lines through 0 aside).
+        assert sum(map(_palette_magnitude_ok, values)) >= len(values) // 2
+        signs = [getattr(predicates.exact, predicate)(*r) for r in rows.tolist()]
+        wrong = sum(1 for r, s in zip(rows.tolist(), signs)
+                    if not np.isfinite(v := getattr(predicates.naive, predicate)(*r)) or np.sign(v) != s)
+        assert 0 in signs and wrong > len(rows) // 4, predicate
+
+
+@pytest.mark.parametrize("predicate, coords, index", [
+    ("orient2d", [1.0, 2.0, 3.0, 5.0, 7.0, 0.0], 5),                     # a line: the root 11 is exact
+    ("incircle", [1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.5], 7),          # the unit circle: y = +-1
+    ("orient3d", [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.25, 0.5, 3.0], 11),
+    ("insphere", [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0, -1.0, 0, 0, 0.0, 0.0, 0.25], 14),
+])
+def test_solve_degenerate_finds_exact_roots(predicate, coords, index):
+    import predicates
+    for other in (False, True):
+        x = S.solve_degenerate(predicate, coords, index, other_root=other)
+        solved = list(coords)
+        solved[index] = x
+        assert getattr(predicates.exact, predicate)(*solved) == 0, (predicate, other, x)
+
+
+def test_filter_edge_args_defeat_a_filter_with_half_the_bound():
+    # The family's purpose: float signs that are wrong although |det| exceeds half of
+    # Shewchuk's bound.  Oracle: the exact sign (predicates.exact).
+    import predicates
+    from fuzz.stage_a import BOUND_A, TERMS
+    rows = S.generate_predicate_args("orient2d", "filter-edge", np.random.default_rng(2), count=60)
+    ratios = []
+    for r in rows.tolist():
+        det, permanent, _ = TERMS["orient2d"](*r)
+        if np.sign(det) != predicates.exact.orient2d(*r):
+            ratios.append(abs(det) / (BOUND_A["orient2d"] * permanent))
+    assert len(ratios) > len(rows) // 2 and max(ratios) > 0.5
