@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 import json
+import math
 import subprocess
 
 import pytest
@@ -79,7 +80,8 @@ def test_c_library_agrees_with_gmpy2_on_random_wide_input(builds, predicate, dat
 def test_wrong_mutants_exit_1_with_exactly_their_wrong_cases(builds, mutant, path):
     corpus = load_corpus()
     call = in_process(builds[mutant + ".so"])
-    expected = {c.id for c in corpus if sign(call(c)) != c.expected}
+    # a non-finite answer is wrong whatever its sign
+    expected = {c.id for c in corpus if not math.isfinite(v := call(c)) or sign(v) != c.expected}
     assert expected, mutant
     predicates_hit = sorted({i.split("/")[0] for i in expected})
     if path == "exec":
@@ -117,7 +119,7 @@ def test_crashing_and_hanging_mutants_exit_3_on_exactly_the_subnormal_cases(buil
     assert {m["id"]: m["kind"] for m in report["mismatches"]} == dict.fromkeys(bad, kind)
     orient3d = [c.id for c in sample if c.predicate == "orient3d" and c.id in bad]
     status, out, _ = run_cli("conformance", "--impl", f"ctypes:{builds[mutant + '.so']}:orient3d",
-                             "--corpus", str(path), "--timeout", "0.3", "--format", "json")
+                             "--corpus", str(path), "--timeout", "1", "--format", "json")
     report = json.loads(out)
     assert status == 3
     assert {m["id"]: m["kind"] for m in report["mismatches"]} == dict.fromkeys(orient3d, kind)
@@ -153,7 +155,7 @@ def test_export_c_reader_compiles_and_gates_the_c_implementation(builds, tmp_pat
     assert done.returncode == 0 and done.stdout == f"{count} cases, 0 wrong\n".encode()
     mutant = builds["FLOAT32.so"]
     wrong = sum(1 for c in load_corpus() if c.predicate == "orient2d"
-                and sign(in_process(mutant)(c)) != c.expected)
+                and sign(in_process(mutant)(c)) != c.expected)   # the reader judges by sign alone
     subprocess.run([compiler, "-O1", "-DFLOAT32", "-o", str(exe), str(tmp_path / "reader.c"), str(cbuild.SOURCE),
                     "-lm"], check=True, capture_output=True)
     done = subprocess.run([str(exe)], input=files["orient2d.jsonl"], capture_output=True)

@@ -95,26 +95,28 @@ def FAULT(i, name, x):
 def test_a_hang_is_a_per_case_timeout_and_the_rest_is_answered(tmp_path, small_cases):
     fault = """
 def FAULT(i, name, x):
-    if x == HANG: time.sleep(60)
+    if x == HANG: time.sleep(3600)
 """.replace("HANG", repr(list(small_cases[2].coords)))
     start = time.monotonic()
-    result = gate(small_cases, server(tmp_path, "hang", fault), timeout=0.5)
-    assert time.monotonic() - start < 20
+    # A generous per-case limit: it includes the start of the (Python) program on a busy machine.
+    result = gate(small_cases, server(tmp_path, "hang", fault), timeout=3)
+    assert time.monotonic() - start < 600    # a guard against hanging with it, not a speed check
     assert [(m.case.id, m.kind) for m in result.mismatches] == [(small_cases[2].id, "timeout")]
     assert result.exit_status == conformance.EXIT_CRASHED
 
 
 def test_overall_timeout_bounds_the_run(tmp_path, small_cases):
+    # Case 3 hangs within its per-case limit; the overall limit ends the run there.
     fault = """
 def FAULT(i, name, x):
-    time.sleep(0.4)
-"""
+    time.sleep(3600 if x == HANG else 0.2)
+""".replace("HANG", repr(list(small_cases[3].coords)))
     start = time.monotonic()
-    result = gate(small_cases, server(tmp_path, "slow", fault), timeout=5, overall_timeout=1.0)
-    assert time.monotonic() - start < 10
-    assert 0 < len(result.mismatches) < len(small_cases)
+    result = gate(small_cases, server(tmp_path, "slow", fault), timeout=60, overall_timeout=8.0)
+    assert time.monotonic() - start < 600    # a guard against hanging with it, not a speed check
+    assert [m.case.id for m in result.mismatches] == [c.id for c in small_cases[3:]]
     assert {m.kind for m in result.mismatches} == {"timeout"}
-    assert all("overall timeout" in m.got for m in result.mismatches)
+    assert all("overall timeout of 8 s" in m.got for m in result.mismatches)
 
 
 def test_a_program_that_stops_early_leaves_missing_answers(tmp_path, small_cases):

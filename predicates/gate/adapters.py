@@ -24,7 +24,8 @@ batches of at most :data:`BATCH` unanswered lines; the program must answer
 every line it has read before waiting for more input (flush after each answer,
 or whenever its input runs dry).  Standard input is closed after the last
 request.  A case gets no answer when the program dies (``crash``), stays
-silent for ``timeout`` seconds (``timeout``), writes a line that is not a
+silent for ``timeout`` seconds (``timeout``; for the first case of a run
+that includes the program's start), writes a line that is not a
 number (``malformed``), or exits normally before answering (``missing``);
 after each of these the program is restarted on the following cases.
 """
