@@ -10,7 +10,9 @@ import argparse
 import sys
 
 from .strategies import FAMILIES, PREDICATE_ARITY, PREDICATE_FAMILIES
+from .strategies3d import FAMILIES_3D as _FAMILIES_3D
 from .targets import TARGET_NAMES
+from .targets3d import TARGETS_3D as _TARGETS_3D
 
 
 def _positive_float(text: str) -> float:
@@ -55,7 +57,8 @@ def register(subparsers) -> None:
                     "or SIGTERM stops it cleanly; the same command resumes. Exit status: 0 no failure, "
                     "1 failures found, 2 unusable input or corpus, 130/143 interrupted.")
     p.add_argument("--target", required=True,
-                   help=f"one of {', '.join(TARGET_NAMES)}, or module:function returning triangles")
+                   help=f"one of {', '.join(TARGET_NAMES)}, or module:function returning triangles; "
+                        f"3-D: {', '.join(_TARGETS_3D)}")
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--seconds", type=_positive_float, help="time spent generating cases (default 30)")
     budget.add_argument("--cases", type=_int_at_least(1), help="number of cases")
@@ -65,7 +68,7 @@ def register(subparsers) -> None:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="run the cases on the Dask cluster of this scheduler instead (pip install "
                         "'circumspect[cluster]'; start it with 'dask scheduler' and 'dask worker ADDRESS')")
-    p.add_argument("--families", type=_families(FAMILIES), action="extend",
+    p.add_argument("--families", type=_families(FAMILIES + _FAMILIES_3D), action="extend",
                    help=f"comma-separated families to rotate through (default all: {', '.join(FAMILIES)})")
     p.add_argument("--points", type=_int_at_least(3), default=50, help="points per case (default 50)")
     p.add_argument("--corpus", required=True, help="directory of reproducers (created, resumed from)")
@@ -124,6 +127,17 @@ def _cmd_fuzz(args) -> int:
     if args.shrink_seconds < 0:
         return _usage_error("--shrink-seconds must be >= 0")
     seconds = args.seconds if args.seconds is not None or args.cases is not None else 30.0
+    if args.target in _TARGETS_3D:   # 3-D tetrahedralizers: fuzz/campaign3d.py
+        from .campaign3d import run_campaign3d
+
+        try:
+            return run_campaign3d(args.target, args.corpus, seconds=None if args.cases else seconds,
+                                  cases=args.cases, seed=args.seed,
+                                  families=tuple(dict.fromkeys(args.families)) if args.families
+                                  else _FAMILIES_3D, n=args.points,
+                                  shrink_seconds=args.shrink_seconds)
+        except ValueError as exc:
+            return _usage_error(str(exc))
     config = CampaignConfig(target=args.target, corpus=args.corpus, seconds=seconds, cases=args.cases,
                             seed=args.seed, workers=args.workers,
                             families=tuple(dict.fromkeys(args.families)) if args.families else FAMILIES,
@@ -139,8 +153,11 @@ def _cmd_fuzz(args) -> int:
 
 def _cmd_replay(args) -> int:
     from .campaign import replay
+    from .campaign3d import has_3d_reproducers, replay3d
 
     try:
+        if has_3d_reproducers(args.directory):   # tetrahedralizations: fuzz/campaign3d.py
+            return replay3d(args.directory)
         return replay(args.directory, target=args.target, timeout=args.timeout)
     except ValueError as exc:
         return _usage_error(str(exc))

@@ -208,6 +208,11 @@ class _Builder:
         a, b, cc, d = v
         if d != self.INF:
             # positive volume (a, b, c, d): orient3d(b, a, c, d) > 0, the order insphere wants
+            X, Y, Z = self.X, self.Y, self.Z
+            s = _insphere(X[b], Y[b], Z[b], X[a], Y[a], Z[a], X[cc], Y[cc], Z[cc],
+                          X[d], Y[d], Z[d], X[p], Y[p], Z[p])
+            if s != 0:
+                return s > 0
             return self._insphere_perturbed((b, a, cc, d, p)) > 0
         o = self._o3(a, b, cc, p)
         if o < 0:

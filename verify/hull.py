@@ -552,8 +552,8 @@ def locate_in_convex(P, F, q, chunk: int = 1024):
         # Barycentric coordinates in each fan tetrahedron, scaled per facet so that tiny or
         # huge coordinates stay representable (a guess only: the exact test follows).
         U, W, Z = P[Fa[:, 0]] - C, P[Fa[:, 1]] - C, P[Fa[:, 2]] - C
-        scale = 1.0 / np.maximum(np.abs(np.concatenate([U, W, Z], axis=1)).max(axis=1), 1e-300)
-        U, W, Z = U * scale[:, None], W * scale[:, None], Z * scale[:, None]
+        _, expo = np.frexp(np.abs(np.concatenate([U, W, Z], axis=1)).max(axis=1))
+        U, W, Z = (np.ldexp(A, -expo[:, None]) for A in (U, W, Z))   # powers of two: exact
         rows = np.stack([np.cross(W, Z), np.cross(Z, U), np.cross(U, W)], axis=1)   # (f, 3, 3)
         det = np.einsum("fj,fj->f", U, rows[:, 0])
         Minv = np.nan_to_num(rows / det[:, None, None])
@@ -562,7 +562,7 @@ def locate_in_convex(P, F, q, chunk: int = 1024):
         for s in range(0, q.size, chunk):
             e = min(s + chunk, q.size)
             D = P[q[s:e]] - C                                  # (k, 3)
-            lam = np.einsum("fij,kfj->kfi", Minv, D[:, None, :] * scale[None, :, None])
+            lam = np.einsum("fij,kfj->kfi", Minv, np.ldexp(D[:, None, :], -expo[None, :, None]))
             score = np.minimum(lam.min(axis=2), 1.0 - lam.sum(axis=2))
             guess[s:e] = np.argmax(np.nan_to_num(score, nan=-np.inf), axis=1)
     f = Fa[guess]
