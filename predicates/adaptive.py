@@ -166,13 +166,15 @@ def _rescaled_filter(name, values):
     if not decided:
         return None
     _COUNTS[name]["A"] += 1
-    try:
-        value = _ldexp(det, -k * _DEGREE[name])
-    except OverflowError:
-        value = _MAX if det > 0 else -_MAX
-    if value == 0.0:
-        value = 5e-324 if det > 0 else -5e-324
-    return value, "A"
+    shift = -k * _DEGREE[name]
+    exponent = _frexp(det)[1] + shift          # no OverflowError to catch: exceptions are slow
+    if exponent > 1024:
+        value = _MAX
+    elif exponent < -1073:
+        value = 5e-324
+    else:
+        value = _ldexp(det if det > 0 else -det, shift) or 5e-324
+    return (value if det > 0 else -value), "A"
 
 
 def _exact_or_rescaled(name, values):
