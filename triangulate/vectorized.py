@@ -43,11 +43,14 @@ neighbours never read each other's half-written state.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 import predicates
 
 from .incremental import hilbert_index
+
 
 __all__ = ["build", "extract", "strict_hull", "perturbed_incircle_signs"]
 
@@ -58,11 +61,52 @@ _NEXT = np.array([1, 2, 0], dtype=_IDX)
 _FIRST_BATCH = 4096      # points of the first batch (located in the ear triangulation)
 _BATCH_GROWTH = 2.0      # each later batch: this many times the points inserted so far
 _PREV = np.array([2, 0, 1], dtype=_IDX)
+_STEP_NEXT = np.array([1, 1, -2], dtype=_IDX)     # half-edge h -> next in its triangle: h + _STEP_NEXT[h % 3]
+_STEP_PREV = np.array([2, -1, -1], dtype=_IDX)
+
+
+class _Clock:
+    """Optional profile of :func:`build`: seconds per phase, and within each phase the
+    seconds spent in the predicates' batch functions (the rest is index arithmetic,
+    gathers and scatters)."""
+
+    def __init__(self):
+        self.phase = "hull"
+        self.mark = time.perf_counter()
+        self.total = {}
+        self.predicates = {}
+
+    def enter(self, phase):
+        now = time.perf_counter()
+        self.total[self.phase] = self.total.get(self.phase, 0.0) + now - self.mark
+        self.phase, self.mark = phase, now
+
+    def report(self) -> dict:
+        self.enter(self.phase)
+        return {phase: {"seconds": sec, "predicates": self.predicates.get(phase, 0.0)}
+                for phase, sec in self.total.items()}
+
+
+_clock = None          # the active _Clock while build(profile=True) runs
+
+
+def _timed(function, *arrays):
+    if _clock is None:
+        return function(*arrays)
+    start = time.perf_counter()
+    out = function(*arrays)
+    _clock.predicates[_clock.phase] = _clock.predicates.get(_clock.phase, 0.0) + time.perf_counter() - start
+    return out
+
+
+def _phase(name):
+    if _clock is not None:
+        _clock.enter(name)
 
 
 def _orient(P, a, b, c):
     """Exact orient2d signs (int8) of rank triples a, b, c (int arrays)."""
-    return _signs_orient(P.take(a, axis=0), P.take(b, axis=0), P.take(c, axis=0))
+    return _timed(_signs_orient, P.take(a, axis=0), P.take(b, axis=0), P.take(c, axis=0))
 
 
 def perturbed_incircle_signs(P, a, b, c, d, rank=None) -> np.ndarray:
@@ -77,7 +121,7 @@ def perturbed_incircle_signs(P, a, b, c, d, rank=None) -> np.ndarray:
     P) to their lexicographic ranks; by default the labels are the ranks.  Raises ``RuntimeError`` if a deciding cofactor is
     zero, which the precondition rules out.
     """
-    s = _signs_incircle(P.take(a, axis=0), P.take(b, axis=0), P.take(c, axis=0), P.take(d, axis=0))
+    s = _timed(_signs_incircle, P.take(a, axis=0), P.take(b, axis=0), P.take(c, axis=0), P.take(d, axis=0))
     zero = np.flatnonzero(s == 0)
     if zero.size:
         za, zb, zc, zd = a[zero], b[zero], c[zero], d[zero]
@@ -105,17 +149,17 @@ def perturbed_incircle_signs(P, a, b, c, d, rank=None) -> np.ndarray:
 def _chain_sequential(P, chain) -> np.ndarray:
     """Andrew's monotone chain over ``chain`` (ranks in the chain's order), strict turns."""
     orient = predicates.orient2d
-    xs = P[:, 0].tolist()
-    ys = P[:, 1].tolist()
+    xs = P[chain, 0].tolist()
+    ys = P[chain, 1].tolist()
     stack = []
-    for r in chain.tolist():
+    for r in range(len(xs)):
         while len(stack) >= 2:
             p, q = stack[-2], stack[-1]
             if orient(xs[p], ys[p], xs[q], ys[q], xs[r], ys[r]) > 0:
                 break
             stack.pop()
         stack.append(r)
-    return np.asarray(stack, dtype=np.int64)
+    return chain[np.asarray(stack, dtype=np.int64)]
 
 
 def _chain(P, chain, passes: int = 8) -> np.ndarray:
@@ -217,15 +261,16 @@ def _walk(P, F, W, start, q) -> np.ndarray:
     return loc
 
 
-def _hilbert_keys(P) -> np.ndarray:
-    """Position of each point along a Hilbert curve of its (x rank, y rank) cell: no
-    arithmetic on coordinates, so any magnitude is fine."""
+def _curve_keys(P) -> np.ndarray:
+    """Position of each point of lexicographically sorted P along a Hilbert curve of
+    its (x rank, y rank) cell, about 4 cells per point: ranks, not coordinates, so
+    any magnitude is fine, and only memory locality depends on it."""
     n = len(P)
-    y_order = np.lexsort((P[:, 0], P[:, 1]))
     y_rank = np.empty(n, dtype=np.int64)
-    y_rank[y_order] = np.arange(n)
-    cells = 1 << 16
-    return hilbert_index((np.arange(n, dtype=np.int64) * cells) // n, (y_rank * cells) // n, 16)
+    y_rank[np.argsort(P[:, 1], kind="stable")] = np.arange(n)
+    bits = max(1, min(16, int(np.ceil(np.log2(max(n, 2)) / 2)) + 1))
+    cells = 1 << bits
+    return hilbert_index((np.arange(n, dtype=np.int64) * cells) // n, (y_rank * cells) // n, bits)
 
 
 # --------------------------------------------------------------------------- the mesh
@@ -275,17 +320,34 @@ class _Mesh:
 
 
 
-def build(P, *, seed: int = 0):
+def build(P, *, seed: int = 0, profile: bool = False):
     """Triangulate distinct, lexicographically ranked points P (n, 2) that are not all
     collinear.  Returns ``(V, W, stats)``: triangles (m, 3) of ranks, counterclockwise,
-    their twin half-edges, and a dict of counts (rounds, flips, flip passes)."""
+    their twin half-edges, and a dict of counts (batches, rounds, flips, flip passes,
+    hull corners); with ``profile=True`` also ``stats["profile"]``, seconds per phase
+    (hull, locate, insert, relocate, flip) with the predicates' share of each.
+    ``seed`` changes the batches, never the result."""
+    global _clock
+    if profile:
+        _clock = _Clock()
+    try:
+        V, W, stats = _build(P, seed)
+        if profile:
+            stats["profile"] = _clock.report()
+    finally:
+        _clock = None
+    return V, W, stats
+
+
+def _build(P, seed):
     n = len(P)
     P = np.ascontiguousarray(P, dtype=np.float64)
+    _phase("hull")
     hull_ranks = strict_hull(P)
-    # Internally a point's label is its position along a Hilbert curve, so that
+    # Internally a point's label is its position along a space-filling curve, so that
     # nearby points, and the triangles made from them, sit nearby in memory (the
     # gathers and scatters below are memory-bound); ranks decide the perturbation.
-    rank = np.argsort(_hilbert_keys(P), kind="stable")
+    rank = np.argsort(_curve_keys(P), kind="stable")
     label = np.empty(n, dtype=np.int64)
     label[rank] = np.arange(n)
     P = P[rank]
@@ -304,10 +366,11 @@ def build(P, *, seed: int = 0):
     rest = np.random.default_rng(seed).permutation(np.flatnonzero(~is_corner)).astype(_IDX)
     # Batches of geometrically growing size (a BRIO without the bias): each is located
     # by a walk from a triangle at the previously inserted point nearest along the
-    # Hilbert curve (labels are curve positions), then inserted in rounds.
+    # curve (labels are curve positions), then inserted in rounds.
     inserted = np.sort(hull)
     dirty = np.arange(3 * m, dtype=np.int64)
     mesh.m = m
+    _phase("flip")
     _flip_all(mesh, dirty, rest[:0], rest[:0])
     done = 0
     first = True
@@ -316,9 +379,11 @@ def build(P, *, seed: int = 0):
         pend = np.sort(rest[done:done + size])
         done += pend.size
         if first:
+            _phase("locate")
             ploc = _walk(P, mesh.F, W, np.full(pend.size, m - 1), pend)
             first = False
         else:
+            _phase("locate")
             mesh.vtri[mesh.F[:3 * m]] = np.arange(3 * m) // 3
             near = np.searchsorted(inserted, pend).clip(0, inserted.size - 1)
             ploc = _walk(P, mesh.F, W, mesh.vtri[inserted[near]], pend)
@@ -326,6 +391,7 @@ def build(P, *, seed: int = 0):
         _renumber(mesh, m)
         ploc = mesh.renumbered(ploc)
         while pend.size:
+            _phase("insert")
             m, pend, ploc, dirty = _insert_round(mesh, m, pend, ploc)
             mesh.rounds += 1
             mesh.m = m
@@ -339,7 +405,7 @@ def build(P, *, seed: int = 0):
 
 
 def _renumber(mesh, m):
-    """Reorder the triangles by their smallest vertex label (a Hilbert position), so
+    """Reorder the triangles by their smallest vertex label (a curve position), so
     that triangles near in the plane are near in memory; twins, ``vtri`` follow.
     ``mesh.renumbered`` then maps old triangle ids to new ones."""
     F, W = mesh.F, mesh.W
@@ -369,7 +435,7 @@ def _insert_round(mesh, m, pend, ploc):
     owner[ploc.take(pick)] = pick
     ct = np.flatnonzero(owner >= 0)
     ci = owner[ct]
-    # claims in the order of their points (Hilbert order): new triangles are laid out
+    # claims in the order of their points (curve order): new triangles are laid out
     # near their neighbours in memory
     by_point = np.argsort(ci, kind="stable")
     ct, ci = ct[by_point], ci[by_point]
@@ -465,6 +531,7 @@ def _insert_round(mesh, m, pend, ploc):
                  np.concatenate(internal))
 
     # ---- relocate the uninserted points of split triangles
+    _phase("relocate")
     inserted = np.zeros(pend.size, dtype=bool)
     inserted[ci[ok]] = True
     kind = np.zeros(m, dtype=np.int8)        # 1 interior split, 2 t of an edge split, 3 its u
@@ -518,6 +585,7 @@ def _insert_round(mesh, m, pend, ploc):
             other = W[3 * ti + 1] // 3       # c->p twin in (c, a, p); d->p twin in (d, b, p)
             res[i2] = np.where(s <= 0, ti, other)
         ploc[moving] = res
+    _phase("insert")
     dirty = _link_edges(t_in, n1, n2, t_e, s_ca, s_ad, s_db)
     return m, pend, ploc, dirty
 
@@ -532,6 +600,7 @@ def _flip_all(mesh, dirty, pend, ploc):
     """Flip illegal edges among ``dirty`` half-edges (and those flips expose) in
     conflict-free passes until every edge is locally Delaunay; relocates points."""
     P, F, W, best = mesh.P, mesh.F, mesh.W, mesh.best
+    _phase("flip")
     while dirty.size:
         g = W.take(dirty)
         inner = g >= 0
@@ -541,28 +610,31 @@ def _flip_all(mesh, dirty, pend, ploc):
             e = e[np.concatenate(([True], e[1:] != e[:-1]))]
         g = W.take(e)
         t = e // 3
-        i = e % 3
         u = g // 3
-        j = g % 3
         a = F.take(e)
-        b = F.take(3 * t + _NEXT.take(i))
-        c = F.take(3 * t + _PREV.take(i))
-        d = F.take(3 * u + _PREV.take(j))
-        bad = perturbed_incircle_signs(P, a, b, c, d, mesh.rank) > 0
-        if not bad.any():
+        b = F.take(e + _STEP_NEXT.take(e - 3 * t))
+        c = F.take(e + _STEP_PREV.take(e - 3 * t))
+        d = F.take(g + _STEP_PREV.take(g - 3 * u))
+        bad = np.flatnonzero(perturbed_incircle_signs(P, a, b, c, d, mesh.rank) > 0)
+        if not bad.size:
             break
         mesh.flip_passes += 1
-        e, t, u, i, j, a, b, c, d = (x[bad] for x in (e, t, u, i, j, a, b, c, d))
+        e, t, u = e.take(bad), t.take(bad), u.take(bad)
         np.maximum.at(best, t, e)
         np.maximum.at(best, u, e)
-        sel = (best[t] == e) & (best[u] == e)
+        sel = (best.take(t) == e) & (best.take(u) == e)
         best[t] = -1
         best[u] = -1
         later = e[~sel]
-        e, t, u, i, j, a, b, c, d = (x[sel] for x in (e, t, u, i, j, a, b, c, d))
+        keep = bad[sel]
+        e, t, u = e[sel], t[sel], u[sel]
+        a, b, c, d, g = a.take(keep), b.take(keep), c.take(keep), d.take(keep), g.take(keep)
+        i = e - 3 * t
+        j = g - 3 * u
         mesh.flips += e.size
         _flip(mesh, t, u, i, j, a, b, c, d)
         if pend.size:
+            _phase("relocate")
             # mark[t] = 2u (t holds (c, a, d)), mark[u] = 2t + 1; -1 elsewhere
             mark = mesh.mark
             mark[t] = 2 * u
@@ -580,6 +652,7 @@ def _flip_all(mesh, dirty, pend, ploc):
                 ploc[moving] = np.where(s >= 0, first, second)
             mark[t] = -1
             mark[u] = -1
+            _phase("flip")
         dirty = np.concatenate([later, 3 * t, 3 * t + 1, 3 * u, 3 * u + 1])
     return np.zeros(0, dtype=np.int64)
 
