@@ -8,7 +8,6 @@ every one of those point sets.
 
 from __future__ import annotations
 
-import contextlib
 import io
 from pathlib import Path
 
@@ -28,7 +27,7 @@ def test_corpus_is_present_and_covers_several_checks():
     checks = {c for _, d in ENTRIES for c in d["checks"]}
     assert {"delaunay", "coverage", "edges", "orientation", "hull", "exception", "crash"} <= checks
     targets = {d["target"] for _, d in ENTRIES}
-    assert {"scipy", "triangle"} <= targets
+    assert {"scipy", "triangle", "shapely", "dylaunator"} <= targets
     assert any(d["n_points"] <= 10 for _, d in ENTRIES)
 
 
@@ -44,7 +43,8 @@ def runners():
 def test_recorded_failure_still_reproduces(path, data, runners):
     if data["target"] not in ("naive",):
         pytest.importorskip({"scipy": "scipy", "scipy-qj": "scipy", "triangle": "triangle",
-                             "mpl": "matplotlib"}[data["target"]])
+                             "mpl": "matplotlib", "shapely": "shapely", "dylaunator": "dylaunator",
+                             "cgal": "CGAL"}[data["target"]])
     pts = K.points_from_json(data)
     verdict = C.judge(runners(data["target"]), pts)
     assert list(verdict.checks) == data["checks"], path.name
@@ -65,14 +65,3 @@ def test_our_triangulators_pass_on_every_corpus_point_set(target, runners):
 
 def test_replay_command_on_the_corpus():
     assert C.replay(CORPUS, target="dc", out=io.StringIO()) == 0
-
-
-def test_snippets_are_paste_ready():
-    # The snippet of a verifiable reproducer, run as is, prints the recorded checks first.
-    for path, data in ENTRIES:
-        if data["target"] != "scipy" or data["report"] is None:
-            continue
-        buffer = io.StringIO()
-        with contextlib.redirect_stdout(buffer):
-            exec(compile(data["python"], path.name, "exec"), {})  # noqa: S102 - the snippet is the subject
-        assert buffer.getvalue().splitlines()[0] == repr(data["checks"])

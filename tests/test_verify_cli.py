@@ -149,3 +149,18 @@ def test_plot_zooms_on_the_preferred_failure():
     assert pick_failure(verify.check(Q, [[0, 1, 2]])).check == "hull"
     G, T = grid(3, 3)
     assert pick_failure(verify.check(G, T, strict=True)).certificate["predicate"] == "incircle"
+
+
+def test_plot_without_matplotlib_exits_2_and_keeps_the_verdict(tmp_path, capsys, mesh, monkeypatch):
+    import sys
+
+    P, T = mesh
+    np.savez(tmp_path / "m.npz", points=P, triangles=T)
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)   # import matplotlib now fails, as uninstalled
+    status, out, err = run(capsys, tmp_path / "m.npz", "--plot", tmp_path / "m.png")
+    assert status == 2
+    assert "VALID: every check passed" in out                        # the verdict is printed whole
+    assert "pip install 'circumspect[plot]'" in err and "The verdict above stands: VALID" in err
+    assert "Traceback" not in err and not (tmp_path / "m.png").exists()

@@ -114,14 +114,17 @@ def run(args) -> int:
     except BrokenPipeError:   # e.g. piped into head: the verdict still goes out as the status
         sys.stdout = open(os.devnull, "w")   # noqa: SIM115 - keep Python's exit flush quiet
     if args.plot:
-        try:
-            from .plot import plot_report
-        except ImportError as exc:
-            return _fail(f"--plot needs matplotlib ({exc})")
+        from .plot import plot_report
+
+        verdict = "VALID" if report.ok else "INVALID"
         try:
             plot_report(points, triangles, report, args.plot)
+        except ImportError as exc:   # matplotlib is optional: the verdict printed above stands
+            return _fail(f"--plot needs matplotlib, which is not installed ({exc}); install it with "
+                         f"pip install 'circumspect[plot]' or drop --plot. The verdict above stands: "
+                         f"{verdict}")
         except (OSError, ValueError) as exc:
-            return _fail(f"cannot write the plot {args.plot}: {exc}")
+            return _fail(f"cannot write the plot {args.plot}: {exc}. The verdict above stands: {verdict}")
         if args.format == "text":
             print(f"plot written to {args.plot}")
     return 0 if report.ok else 1
