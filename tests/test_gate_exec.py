@@ -23,6 +23,7 @@ SERVER = """
 import sys, os, time
 sys.path[:0] = {path!r}
 import predicates.exact as exact
+sys.stdout = os.fdopen(1, "w", buffering=1 << 16)   # block-buffered even under PYTHONUNBUFFERED
 def FAULT(i, name, x):
     return None
 {fault}
