@@ -441,8 +441,36 @@ def palette_tuple(src, predicate: str, *, ulps: int = 2) -> list:
     size = k * dim
     if predicate in ("orient2d", "orient3d") and not src.integers(0, 3):
         return _palette_through_origin(src, k, dim)
+    if predicate == "orient2d" and not src.integers(0, 5):
+        return _subnormal_midpoint_orient2d(src)
     coords = [palette_value(src, e) for e in _palette_entries(src, size, dim, predicate)]
     return _palette_degenerate(src, predicate, coords, src.integers(0, size - 1), ulps)
+
+
+def _round_up(q: Fraction) -> float:
+    x = float(q)
+    return x if Fraction(x) >= q else math.nextafter(x, math.inf)
+
+
+def _subnormal_midpoint_orient2d(src) -> list:
+    """orient2d arguments whose products underflow onto a rounding midpoint of the subnormal grid.
+
+    ``acx * bcy`` is exactly the midpoint ``-M = -(2n + 1) 2**-1075`` (n even,
+    so the tie rounds towards zero) while the true ``(ax - cx) * by`` lies just
+    beyond it, because ``ax - cx`` rounds away a tail of almost half an ulp;
+    ``acy * bcx`` lies between the two.  The float determinant is then one
+    subnormal ulp with the wrong sign, and Shewchuk's bound, 3 eps times the
+    permanent, underflows to 0: only an underflow guard makes the filter defer.
+    """
+    p = src.integers(-420, -380)                       # acx = 2**p
+    n = 2 * src.integers(1 << 10, 1 << 30)
+    n += 3 if (2 * n + 1) % 3 == 0 else 0             # 4M/3 must not be a double
+    m = Fraction(2 * n + 1, 1 << 1075)
+    j = (m.numerator.bit_length() - 1075) - (p - 40)   # bcx near 2**(p - 40), ay = -0.75 * 2**j
+    bcx = _round_up(Fraction(4, 3) * m / Fraction(2) ** j)
+    cx = -(math.ldexp(1.0, p - 53) - math.ldexp(1.0, p - 92))   # just under half an ulp of 2**p
+    return [math.ldexp(1.0, p), -0.75 * math.ldexp(1.0, j), bcx + cx,
+            -math.ldexp(2 * n + 1, -1075 - p), cx, 0.0]
 
 
 def _palette_through_origin(src, k: int, dim: int) -> list:
