@@ -7,8 +7,12 @@
     cases, ``incremental``, ``naive``, ``scipy`` and ``triangle`` (the last two
     in their persistent child process, as campaigns run them);
 [2] where a ``dc`` case spends its time: generation, triangulation, verification;
-[3] a whole ``run_campaign`` against ``dc`` (state file and table included) with
-    1 and 2 worker processes (2 cores: expect less than 2x).
+[3] a whole ``run_campaign`` against ``dc`` (state file and table included) on
+    the same seed and cases: in this process, on 2 local worker processes,
+    and on a 2-worker Dask ``LocalCluster`` (127.0.0.1, one thread per
+    worker, started before the clock).  Targets: 2 local workers at least
+    1.7x one; the cluster within 15% of the local pool at 2 workers; the
+    three tables identical.
 
 The families run in rotation, as in a campaign.  Each measurement is the best
 of ``--repeat`` runs over the same cases.  Exit status 0, or 1 with
@@ -47,6 +51,7 @@ def parse_args(argv):
     parser.add_argument("--repeat", type=int, default=3, help="runs per measurement; the best counts (default 3)")
     parser.add_argument("--seed", type=int, default=20240601, help="campaign seed")
     parser.add_argument("--strict", action="store_true", help="exit 1 when the dc target is missed")
+    parser.add_argument("--campaigns-only", action="store_true", help="only [3], the executors' comparison")
     return parser.parse_args(argv)
 
 
@@ -69,6 +74,59 @@ def _table(head, rows):
     return "\n".join(lines)
 
 
+def _campaigns(seed: int, cases: int, repeat: int) -> dict:
+    """cases/s (best of ``repeat``), failures and table of a dc campaign on each executor."""
+    out = {}
+    cluster = None
+    try:
+        from distributed import LocalCluster
+
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=50)
+    except ImportError:
+        print("  skipping the LocalCluster: pip install 'circumspect[cluster]'")
+    executors = [("1 process", {"workers": 1}), ("2 local workers", {"workers": 2})]
+    if cluster is not None:
+        executors.append(("2-worker LocalCluster", {"scheduler": cluster.scheduler_address}))
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            for label, where in executors:
+                best = None
+                for attempt in range(repeat):
+                    config = C.CampaignConfig(target="dc", corpus=os.path.join(tmp, f"{label}{attempt}"),
+                                              cases=cases, seed=seed, quiet=True, progress=False, **where)
+                    start = time.perf_counter()
+                    result = C.run_campaign(config, out=io.StringIO())
+                    rate = cases / (time.perf_counter() - start)
+                    if best is None or rate > best[0]:
+                        best = (rate, result.failures, result.table)
+                out[label] = best
+    finally:
+        if cluster is not None:
+            cluster.close()
+    return out
+
+
+def _report_campaigns(seed: int, cases: int, repeat: int) -> None:
+    """Print table [3] and its targets."""
+    campaign = _campaigns(seed, cases, repeat)
+    one = campaign.get("1 process")
+    rows = [[label, f"{rate:.0f}", f"{rate / one[0]:.2f}" if one else "-", str(failures)]
+            for label, (rate, failures, _) in campaign.items()]
+    print("\n[3] run_campaign against dc, same seed and cases (pool start-up and client connection included)")
+    print(_table(["executor", "cases/s", "vs 1 process", "failures"], rows))
+    two = campaign.get("2 local workers")
+    dask = campaign.get("2-worker LocalCluster")
+    tables = {label: table for label, (_, _, table) in campaign.items()}
+    if two and one:
+        print(f"target: 2 local workers >= 1.70x one process: {'met' if two[0] / one[0] >= 1.7 else 'MISSED'} "
+              f"({two[0] / one[0]:.2f}x)")
+    if two and dask:
+        print(f"target: Dask within 15% of the local pool at 2 workers: "
+              f"{'met' if dask[0] >= 0.85 * two[0] else 'MISSED'} ({dask[0] / two[0]:.2f}x)")
+    print(f"same table on every executor: {'yes' if len(set(map(repr, tables.values()))) == 1 else 'NO'}")
+
+
 def main(argv=None) -> int:
     """Run the benchmark and print its tables; return the exit status."""
     args = parse_args(argv)
@@ -76,6 +134,10 @@ def main(argv=None) -> int:
     families = S.FAMILIES
     print(f"python {platform.python_version()}, numpy {np.__version__}, {os.cpu_count()} cores; "
           f"{cases} cases of {POINTS} points, families in rotation, best of {args.repeat}")
+
+    if args.campaigns_only:
+        _report_campaigns(args.seed, cases, args.repeat)
+        return 0
 
     # [1] per-case work, one process.
     rates = {}
@@ -119,19 +181,7 @@ def main(argv=None) -> int:
                   for label, t in (("generate points", t_gen), ("dc triangulate", t_tri),
                                    ("verify.check", t_ver))]))
 
-    # [3] whole campaigns, 1 and 2 workers.
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for workers in (1, 2):
-            config = C.CampaignConfig(target="dc", corpus=os.path.join(tmp, f"w{workers}"), cases=cases,
-                                      seed=args.seed, workers=workers, quiet=True, progress=False)
-            start = time.perf_counter()
-            result = C.run_campaign(config, out=io.StringIO())
-            seconds = time.perf_counter() - start
-            rows.append([str(workers), f"{cases / seconds:.0f}", f"{cases / seconds / workers:.0f}",
-                         str(result.failures)])
-    print("\n[3] run_campaign against dc (including process start-up)")
-    print(_table(["workers", "cases/s", "per worker", "failures"], rows))
+    _report_campaigns(args.seed, cases, args.repeat)
 
     met = dc is not None and dc >= TARGET_CASES_PER_SECOND
     print(f"\ntarget: dc >= {TARGET_CASES_PER_SECOND:.0f} cases/s per worker on {POINTS}-point inputs: "

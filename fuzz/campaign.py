@@ -5,9 +5,10 @@ family is ``families[i % len(families)]`` (the families run in rotation) and
 its points come from ``numpy.random.default_rng([K, i])``.  A campaign writes
 
 - each failure with a new signature ``(target, checks, family)`` to the corpus
-  directory *before* shrinking it (``"shrunk": false``), then rewrites it
-  shrunk; a campaign killed at any point loses nothing, and the next run with
-  the same directory finishes shrinking what was left unshrunk;
+  directory at once, unshrunk (``"shrunk": false``); once the cases are done
+  (so that no worker waits for it) each is shrunk and rewritten; a campaign
+  killed at any point loses nothing, and the next run with the same
+  directory finishes shrinking what was left unshrunk;
 - a state file per (target, seed) recording how many cases are done, so that
   a campaign started again with the same directory, target and seed resumes
   after the last completed case instead of repeating it.
@@ -312,16 +313,6 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
         runner = _runner_for(config.target, config.timeout, config.isolate)
         bar = None
         try:
-            for path, data in unshrunk:  # left unshrunk by a campaign that was stopped
-                if interrupted:
-                    break
-                pts = _corpus.points_from_json(data)
-                verdict = judge(runner, pts)
-                if set(verdict.checks) == set(data["checks"]):
-                    config_for = CampaignConfig(**{**config.__dict__, "seed": data.get("seed", config.seed)})
-                    _shrink_and_store(config_for, spec, runner, path, data["family"], data.get("case"), pts,
-                                      verdict, stop=lambda: bool(interrupted))
-
             deadline = start_time + config.seconds if config.seconds is not None else None
             last_case = first_case + config.cases if config.cases is not None else None
             bar = tqdm(total=config.cases, unit="case", file=sys.stderr, disable=not show,
@@ -330,13 +321,24 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
             def stopping():
                 return bool(interrupted) or result.storage_error is not None
 
+            pending = []   # new failures, stored unshrunk, to shrink after the cases
+
+            last_state = [time.monotonic()]
+
+            def save_state():
+                _corpus.write_json_atomic(state_file, {"target": config.target, "seed": config.seed,
+                                                       "next_case": first_case + result.cases_run})
+                last_state[0] = time.monotonic()
+
             def record(lo, hi, batch):
                 if result.storage_error is not None:
                     return
                 try:
-                    _record(config, spec, runner, result, known, corpus_dir, batch, stopping)
-                    _corpus.write_json_atomic(state_file, {"target": config.target, "seed": config.seed,
-                                                           "next_case": lo + len(batch)})
+                    stored = _record(config, spec, result, known, corpus_dir, batch, pending)
+                    # The state is a resume point: rewritten with every new reproducer and
+                    # twice a second otherwise (an fsync per batch would cost a worker).
+                    if stored or time.monotonic() - last_state[0] >= 0.5:
+                        save_state()
                 except OSError as exc:   # e.g. the disk filled up: stop, keep what is stored
                     result.storage_error = f"cannot write to the corpus {str(corpus_dir)!r}: {exc}"
                     return
@@ -355,6 +357,31 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
                                 on_batch=record, on_crash=crashed, stop=stopping,
                                 drain_seconds=config.timeout + 5)
             result.lost_workers = stats.lost_workers
+            result.seconds = time.monotonic() - start_time
+            if result.storage_error is None:
+                try:
+                    save_state()
+                except OSError as exc:
+                    result.storage_error = f"cannot write to the corpus {str(corpus_dir)!r}: {exc}"
+            bar.close()
+            # Shrinking runs here, after the cases, so that the workers never wait for it:
+            # first what a stopped campaign left unshrunk, then this run's new failures.
+            for path, data in unshrunk:
+                if stopping():
+                    break
+                pts = _corpus.points_from_json(data)
+                verdict = judge(runner, pts)
+                if set(verdict.checks) == set(data["checks"]):
+                    config_for = CampaignConfig(**{**config.__dict__, "seed": data.get("seed", config.seed)})
+                    _shrink_and_store(config_for, spec, runner, path, data["family"], data.get("case"), pts,
+                                      verdict, stop=stopping)
+            for path, family, case, pts, verdict in pending:
+                if stopping():
+                    break
+                try:
+                    _shrink_and_store(config, spec, runner, path, family, case, pts, verdict, stop=stopping)
+                except OSError as exc:
+                    result.storage_error = f"cannot write to the corpus {str(corpus_dir)!r}: {exc}"
         finally:
             if bar is not None:
                 bar.close()
@@ -362,13 +389,18 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
             _close_runners()
     if interrupted:
         result.interrupted = signal.Signals(interrupted.signal).name
-    result.seconds = time.monotonic() - start_time
     print(format_summary(result, families, corpus=corpus_dir), file=out)
     return result
 
 
-def _record(config, spec, runner, result, known, corpus_dir, batch, stopping) -> None:
-    """Count one batch's cases in case order; store (then shrink) each failure with a new signature."""
+def _record(config, spec, result, known, corpus_dir, batch, pending) -> int:
+    """Count one batch's cases in case order; store each failure with a new signature, unshrunk.
+
+    The stored ones go to ``pending`` for shrinking (except cases that kill
+    their worker: shrinking them here would kill the campaign).  Returns how
+    many were stored.
+    """
+    stored = 0
     for case, family, checks, pts, verdict in batch:
         row = result.table[family]
         row["cases"] += 1
@@ -387,9 +419,11 @@ def _record(config, spec, runner, result, known, corpus_dir, batch, stopping) ->
         # Stored before shrinking: a campaign killed while shrinking loses nothing.
         killer = verdict.killed_worker
         _corpus.write_json_atomic(path, _reproducer(config, spec, family, case, pts, verdict, shrunk=killer))
-        if not killer:   # shrinking a case that kills its process here would kill the campaign
-            _shrink_and_store(config, spec, runner, path, family, case, pts, verdict, stop=stopping)
+        if not killer:
+            pending.append((path, family, case, pts, verdict))
         result.new_reproducers.append(path)
+        stored += 1
+    return stored
 
 
 def format_summary(result: CampaignResult, families, *, corpus=None) -> str:

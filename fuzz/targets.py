@@ -339,9 +339,16 @@ class ChildRunner:
         parent, child = self._ctx.Pipe()
         proc = self._ctx.Process(target=_child_main, args=(child, self.spec.name), daemon=True,
                                  name=f"fuzz-target-{self.spec.name}")
+        # A Dask worker is a daemonic process, which multiprocessing forbids to start
+        # children.  This child is safe to start anyway: it is a daemon itself and
+        # exits when its pipe closes, i.e. when the worker goes.
+        me = multiprocessing.current_process()
+        daemonic = me._config.get("daemon", False)
         try:
+            me._config["daemon"] = False
             proc.start()
         finally:
+            me._config["daemon"] = daemonic
             child.close()
         self._proc, self._conn = proc, parent
 

@@ -83,9 +83,9 @@ def test_failure_is_written_before_shrinking_and_resumed(tmp_path, monkeypatch):
     result = C.run_campaign(config, out=io.StringIO())
     data = json.loads(path.read_text())
     assert data["shrunk"] is True and len(data["points"]) <= 20
-    assert result.first_case == 0  # the first run died before completing its first chunk
+    assert result.first_case == 8  # shrinking comes after the cases: the first run had recorded them
     again = C.run_campaign(config, out=io.StringIO())
-    assert again.first_case == 8 and again.cases_run == 8
+    assert again.first_case == 16 and again.cases_run == 8
     assert again.new_reproducers == [] or all(p != path for p in again.new_reproducers)
 
 

@@ -50,6 +50,18 @@ def test_same_table_and_reproducers_locally_with_workers_and_on_a_cluster(tmp_pa
     assert "Dask cluster at" in dask[0].executor
 
 
+def test_a_crash_prone_target_runs_in_its_child_process_on_the_workers(tmp_path, cluster):
+    pytest.importorskip("scipy")
+    # Dask workers are daemonic processes; the target's own child process must start anyway.
+    kwargs = {"target": "scipy", "cases": 32, "seed": 3, "points": 12, "families": FAMILIES, "shrink_seconds": 0,
+              "quiet": True, "progress": False}
+    local = C.run_campaign(C.CampaignConfig(corpus=tmp_path / "local", **kwargs), out=io.StringIO())
+    dask = C.run_campaign(C.CampaignConfig(corpus=tmp_path / "dask", scheduler=cluster.scheduler_address, **kwargs),
+                          out=io.StringIO())
+    assert dask.table == local.table
+    assert sum(row.get("crash", 0) for row in local.table.values()) == 0
+
+
 def test_a_worker_killed_mid_campaign_loses_no_case_and_counts_none_twice(tmp_path, cluster):
     client = distributed.Client(cluster.scheduler_address, set_as_default=False)
     try:

@@ -195,14 +195,16 @@ def test_storage_failure_mid_campaign_stops_with_status_2(tmp_path, monkeypatch)
 
     def failing(path, data):
         calls.append(path)
-        if len(calls) > 3:   # the probe and the first state writes succeed, then the disk is full
+        if len(calls) > 3:   # the probe, the state and the first reproducer are written, then the disk is full
             raise OSError(28, "No space left on device")
         return real(path, data)
 
     monkeypatch.setattr(K, "write_json_atomic", failing)
     out = io.StringIO()
-    result = C.run_campaign(C.CampaignConfig(target="dc", corpus=tmp_path, cases=80, points=10, quiet=True,
-                                             progress=False), out=out)
+    result = C.run_campaign(C.CampaignConfig(target="naive", corpus=tmp_path, cases=80, points=10, quiet=True,
+                                             families=("near-cocircular",), progress=False), out=out)
     assert result.exit_status == 2
     assert "No space left on device" in out.getvalue() and str(tmp_path) in out.getvalue()
     assert result.cases_run < 80
+    (path, data), = K.load_reproducers(tmp_path)   # what was stored before the failure is whole
+    assert data["shrunk"] is False
