@@ -22,11 +22,17 @@ def run_cli(*argv):
     return status, out.getvalue(), err.getvalue()
 
 
-def build_or_skip(directory, **options):
-    """The C implementation built by the system compiler, or a skip saying why it cannot be."""
+def build_or_skip(tmp_path_factory, **options):
+    """The C implementation built by the system compiler, or a skip saying why it cannot be.
+
+    Builds go to one directory per test run, shared by the xdist workers (the
+    file name carries a hash of the source and options; builds are atomic).
+    """
     if cbuild.find_compiler() is None:
         pytest.skip("no C compiler (cc, gcc, clang or $CC) on this machine")
-    return cbuild.build(directory, **options)
+    root = tmp_path_factory.getbasetemp()
+    shared = root.parent if root.name.startswith("popen-gw") else root
+    return cbuild.build(shared / "circumspect-cbuild", **options)
 
 
 def is_subnormal(x: float) -> bool:

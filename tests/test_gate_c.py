@@ -23,14 +23,25 @@ from predicates.gate import cbuild, export
 from gate_helpers import build_or_skip, is_subnormal, run_cli, write_corpus
 
 
+class _Builds(dict):
+    """Builds of the C implementation by name, made on first use: "exec", "shared", "<MUTANT>", "<MUTANT>.so"."""
+
+    def __init__(self, factory):
+        super().__init__()
+        self.factory = factory
+
+    def __missing__(self, name):
+        base, shared = (name[:-3], True) if name.endswith(".so") else (name, False)
+        if base == "shared":
+            base, shared = "exec", True
+        defines = [] if base == "exec" else [base]
+        self[name] = build_or_skip(self.factory, shared=shared, defines=defines)
+        return self[name]
+
+
 @pytest.fixture(scope="module")
 def builds(tmp_path_factory):
-    root = tmp_path_factory.mktemp("cbuild")
-    out = {"exec": build_or_skip(root), "shared": build_or_skip(root, shared=True)}
-    for name in cbuild.MUTANTS:
-        out[name] = build_or_skip(root, defines=[name])
-        out[name + ".so"] = build_or_skip(root, shared=True, defines=[name])
-    return out
+    return _Builds(tmp_path_factory)
 
 
 def in_process(library):

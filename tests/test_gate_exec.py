@@ -22,7 +22,7 @@ from gate_helpers import python_program, run_cli, write_corpus
 SERVER = """
 import sys, os, time
 sys.path[:0] = {path!r}
-import predicates.exact as exact
+import {oracle} as exact
 sys.stdout = os.fdopen(1, "w", buffering=1 << 16)   # block-buffered even under PYTHONUNBUFFERED
 def FAULT(i, name, x):
     return None
@@ -37,9 +37,10 @@ for i, line in enumerate(sys.stdin):
 """
 
 
-def server(tmp_path, name, fault="", flush=True):
+def server(tmp_path, name, fault="", flush=True, oracle="oracles"):
+    """A serving script; its answers come from ``oracle`` (tests/oracles.py: quick to import)."""
     import sys as _sys
-    body = SERVER.format(path=[p for p in _sys.path if p], fault=fault,
+    body = SERVER.format(path=[p for p in _sys.path if p], fault=fault, oracle=oracle,
                          flush="sys.stdout.flush()" if flush else "pass")
     return python_program(tmp_path, name, body)
 
@@ -60,7 +61,7 @@ def gate(cases, spec, **options):
 
 
 def test_a_correct_program_passes_on_the_whole_corpus(tmp_path):
-    spec = server(tmp_path, "good")
+    spec = server(tmp_path, "good", oracle="predicates.exact")
     status, out, _ = run_cli("conformance", "--impl", spec)
     assert status == 0 and f"PASS: all {len(load_corpus())} cases" in out
 
@@ -100,7 +101,7 @@ def FAULT(i, name, x):
 """.replace("HANG", repr(list(small_cases[2].coords)))
     start = time.monotonic()
     # A generous per-case limit: it includes the start of the (Python) program on a busy machine.
-    result = gate(small_cases, server(tmp_path, "hang", fault), timeout=3)
+    result = gate(small_cases, server(tmp_path, "hang", fault), timeout=2)
     assert time.monotonic() - start < 600    # a guard against hanging with it, not a speed check
     assert [(m.case.id, m.kind) for m in result.mismatches] == [(small_cases[2].id, "timeout")]
     assert result.exit_status == conformance.EXIT_CRASHED
@@ -113,11 +114,11 @@ def FAULT(i, name, x):
     time.sleep(3600 if x == HANG else 0.2)
 """.replace("HANG", repr(list(small_cases[3].coords)))
     start = time.monotonic()
-    result = gate(small_cases, server(tmp_path, "slow", fault), timeout=60, overall_timeout=8.0)
+    result = gate(small_cases, server(tmp_path, "slow", fault), timeout=60, overall_timeout=4.0)
     assert time.monotonic() - start < 600    # a guard against hanging with it, not a speed check
     assert [m.case.id for m in result.mismatches] == [c.id for c in small_cases[3:]]
     assert {m.kind for m in result.mismatches} == {"timeout"}
-    assert all("overall timeout of 8 s" in m.got for m in result.mismatches)
+    assert all("overall timeout of 4 s" in m.got for m in result.mismatches)
 
 
 def test_a_program_that_stops_early_leaves_missing_answers(tmp_path, small_cases):

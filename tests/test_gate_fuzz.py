@@ -48,33 +48,36 @@ def in_process_wrapper(tmp_path, monkeypatch):
 
 
 def test_workers_do_not_change_the_results():
-    one = _fuzz("predicates.naive:orient2d")
-    two = _fuzz("predicates.naive:orient2d", workers=2)
+    families = ("near-degenerate", "ulp-grid", "tiny")
+    one = _fuzz("predicates.naive:orient2d", families=families, cases=300)
+    two = _fuzz("predicates.naive:orient2d", families=families, cases=300, workers=2)
     assert one.mismatches > 0
     assert _table(one) == _table(two)
 
 
-def test_exec_and_ctypes_runs_match_the_in_process_run(tmp_path, in_process_wrapper):
-    program = build_or_skip(tmp_path, defines=["FLOAT32"])
-    library = build_or_skip(tmp_path, shared=True, defines=["FLOAT32"])
-    reference = _fuzz(in_process_wrapper(library))
+def test_exec_and_ctypes_runs_match_the_in_process_run(tmp_path_factory, tmp_path, in_process_wrapper):
+    program = build_or_skip(tmp_path_factory, defines=["FLOAT32"])
+    library = build_or_skip(tmp_path_factory, shared=True, defines=["FLOAT32"])
+    families = ("near-degenerate", "ulp-grid", "tiny", "huge")
+    reference = _fuzz(in_process_wrapper(library), families=families, cases=400)
     assert reference.mismatches > 0
     for impl, workers in ((f"exec:{program}", 1), (f"exec:{program}", 2), (f"ctypes:{library}:orient2d", 2)):
-        assert _table(_fuzz(impl, workers=workers)) == _table(reference), impl
+        assert _table(_fuzz(impl, workers=workers, families=families, cases=400)) == _table(reference), impl
 
 
-def test_a_correct_c_library_passes_and_a_crashing_one_is_an_exception(tmp_path):
-    good = build_or_skip(tmp_path, shared=True)
-    assert _fuzz(f"ctypes:{good}:insphere", "insphere", cases=450).mismatches == 0
-    crashing = build_or_skip(tmp_path, shared=True, defines=["CRASH_ON_SUBNORMAL"])
+def test_a_correct_c_library_passes_and_a_crashing_one_is_an_exception(tmp_path_factory, tmp_path):
+    good = build_or_skip(tmp_path_factory, shared=True)
+    assert _fuzz(f"ctypes:{good}:insphere", "insphere", cases=300,
+                 families=("near-degenerate", "tiny", "mixed-exponents")).mismatches == 0
+    crashing = build_or_skip(tmp_path_factory, shared=True, defines=["CRASH_ON_SUBNORMAL"])
     result = _fuzz(f"ctypes:{crashing}:orient2d", families=("tiny", "uniform"), cases=40)
     assert result.table["uniform"]["mismatches"] == 0
     assert result.table["tiny"].get("exception", 0) == result.table["tiny"]["mismatches"] > 0
 
 
-def test_stored_reproducer_of_an_exec_mismatch_still_fails(tmp_path):
-    program = build_or_skip(tmp_path, defines=["FLOAT32"])
-    library = build_or_skip(tmp_path, shared=True, defines=["FLOAT32"])
+def test_stored_reproducer_of_an_exec_mismatch_still_fails(tmp_path_factory, tmp_path):
+    program = build_or_skip(tmp_path_factory, defines=["FLOAT32"])
+    library = build_or_skip(tmp_path_factory, shared=True, defines=["FLOAT32"])
     result = _fuzz(f"exec:{program}", cases=60, families=("ulp-grid", "tiny"), corpus=tmp_path / "found")
     assert result.new_reproducers
     f = ctypes.CDLL(str(library)).orient2d

@@ -174,14 +174,14 @@ def test_junit_for_a_failing_implementation_validates_and_matches_the_json(tmp_p
     assert int(root.get("tests")) == len(groups)
 
 
-def test_junit_for_a_passing_run_and_a_crash(tmp_path, junit_schema, corpus):
+def test_junit_for_a_passing_run_and_a_crash(tmp_path_factory, tmp_path, junit_schema, corpus):
     xml = tmp_path / "ok.xml"
     status, _, _ = run_cli("conformance", "--impl", "predicates:orient2d", "--junit", str(xml))
     assert status == 0
     junit_schema.validate(str(xml))
     root, cases = _testcases(xml)
     assert root.get("failures") == root.get("errors") == "0" and all(len(c) == 0 for c in cases)
-    exe = build_or_skip(tmp_path, defines=["CRASH_ON_SUBNORMAL"])
+    exe = build_or_skip(tmp_path_factory, defines=["CRASH_ON_SUBNORMAL"])
     sample = [c for c in corpus if c.family in ("subnormal", "ulp_grid") and c.predicate == "orient2d"][::25]
     path = write_corpus(tmp_path / "s.json", sample)
     status, _, _ = run_cli("conformance", "--impl", f"exec:{exe}", "--corpus", str(path), "--junit", str(xml))

@@ -531,14 +531,42 @@ def _hull_points(P, state, sink, stats):
               _OUTSIDE)))
 
 
-def locate_in_convex(P, F, q, chunk: int = 1024):
+def _inside_inner_box(P, F, q):
+    """Which query points lie in an axis-parallel box proven (exactly) to be inside the hull.
+
+    The box is the bounding box of the points shrunk towards its centre by the first of
+    a few fractions for which all 8 corners (doubles, so exact predicate arguments) lie
+    inside or on every facet; a convex hull holding the corners holds the box, and a
+    point in the box is then inside by coordinate comparisons alone."""
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    m = F.shape[0]
+    for frac in (0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4):
+        blo, bhi = mid - half * frac, mid + half * frac
+        if not (np.isfinite(blo).all() and np.isfinite(bhi).all()):
+            continue
+        corners = np.array([[x, y, z] for x in (blo[0], bhi[0]) for y in (blo[1], bhi[1])
+                            for z in (blo[2], bhi[2])])
+        A, B, C = (np.repeat(P[F[:, j]], 8, axis=0) for j in range(3))
+        signs = predicates.orient3d_signs(A, B, C, np.tile(corners, (m, 1)))
+        if (signs >= 0).all():
+            inbox = np.ones(P.shape[0], dtype=bool)
+            for j in range(3):
+                col = P[:, j]
+                inbox &= (col >= blo[j]) & (col <= bhi[j])
+            return inbox[q]
+    return np.zeros(q.size, dtype=bool)
+
+
+def locate_in_convex(P, F, q, chunk: int = 1 << 13):
     """For each query index in ``q``: -1 if the point is inside or on the certified convex
     surface ``F`` (outward triangles), else the index of a facet it lies strictly outside.
 
     Exact.  The proof of "inside" is a tetrahedron of the fan from one surface vertex c
     (c and a facet not containing it) that contains the point: four exact orient3d
-    signs.  Floats only pick which fan tetrahedron to try (the largest barycentric
-    minimum); a point for which that guess fails is tested against every facet.
+    signs.  Floats only pick which fan tetrahedron to try (the facet where the ray from
+    c through the point leaves, one matrix product); a point for which that guess fails
+    is tested exactly against every facet.
     """
     result = np.full(q.size, -1, dtype=np.int64)
     if q.size == 0:
@@ -547,38 +575,41 @@ def locate_in_convex(P, F, q, chunk: int = 1024):
     sides = _o3(P, F[:, 0], F[:, 1], F[:, 2], np.full(F.shape[0], c))
     fan = np.flatnonzero(sides > 0)          # facets with a non-degenerate fan tetrahedron
     Fa = F[fan]
-    C = P[c]
+    k = Fa.shape[0]
+    cc_f = np.full(k, c)
+    # Exact signs of each fan tetrahedron's vertices against its own faces (once per facet).
+    faces = ((Fa[:, 0], Fa[:, 1], Fa[:, 2], cc_f), (cc_f, Fa[:, 1], Fa[:, 2], Fa[:, 0]),
+             (Fa[:, 0], cc_f, Fa[:, 2], Fa[:, 1]), (Fa[:, 0], Fa[:, 1], cc_f, Fa[:, 2]))
+    refs = [_o3(P, a, b, d, o) for a, b, d, o in faces]
     with np.errstate(all="ignore"):
-        # Barycentric coordinates in each fan tetrahedron, scaled per facet so that tiny or
-        # huge coordinates stay representable (a guess only: the exact test follows).
-        U, W, Z = P[Fa[:, 0]] - C, P[Fa[:, 1]] - C, P[Fa[:, 2]] - C
-        _, expo = np.frexp(np.abs(np.concatenate([U, W, Z], axis=1)).max(axis=1))
-        U, W, Z = (np.ldexp(A, -expo[:, None]) for A in (U, W, Z))   # powers of two: exact
-        rows = np.stack([np.cross(W, Z), np.cross(Z, U), np.cross(U, W)], axis=1)   # (f, 3, 3)
-        det = np.einsum("fj,fj->f", U, rows[:, 0])
-        Minv = np.nan_to_num(rows / det[:, None, None])
-    guess = np.empty(q.size, dtype=np.int64)
-    with np.errstate(all="ignore"):
-        for s in range(0, q.size, chunk):
-            e = min(s + chunk, q.size)
-            D = P[q[s:e]] - C                                  # (k, 3)
-            lam = np.einsum("fij,kfj->kfi", Minv, np.ldexp(D[:, None, :], -expo[None, :, None]))
-            score = np.minimum(lam.min(axis=2), 1.0 - lam.sum(axis=2))
-            guess[s:e] = np.argmax(np.nan_to_num(score, nan=-np.inf), axis=1)
-    f = Fa[guess]
-    cc = np.full(q.size, c)
-    # Closed fan tetrahedron (c, f0, f1, f2): each face's sign with q must be 0 or the sign
-    # of the opposite vertex.
-    tests = ((f[:, 0], f[:, 1], f[:, 2], cc), (cc, f[:, 1], f[:, 2], f[:, 0]),
-             (f[:, 0], cc, f[:, 2], f[:, 1]), (f[:, 0], f[:, 1], cc, f[:, 2]))
-    inside = np.ones(q.size, dtype=bool)
-    for a, b, d, opp in tests:
-        ref = _o3(P, a, b, d, opp)
-        got = _o3(P, a, b, d, q)
-        inside &= (got == 0) | (got == ref)
-    for i in np.flatnonzero(~inside):
-        s = _o3(P, F[:, 0], F[:, 1], F[:, 2], np.full(F.shape[0], q[i]))
-        neg = np.flatnonzero(s < 0)
-        if neg.size:
-            result[i] = int(neg[0])
+        # Guess: the facet maximizing n.(x - c) / n.(p0 - c), where the ray leaves the hull.
+        _, e = np.frexp(max(np.abs(P.max(axis=0) - P[c]).max(), np.abs(P.min(axis=0) - P[c]).max()))
+        scaled = lambda idx: np.ldexp(P[idx] - P[c], -e)   # a power-of-two scale, for the guess
+        A, B, C = scaled(Fa[:, 0]), scaled(Fa[:, 1]), scaled(Fa[:, 2])
+        nrm = np.cross(B - A, C - A)
+        h = np.einsum("fj,fj->f", nrm, A)
+        W = np.nan_to_num((nrm / h[:, None]).T)   # (3, k)
+    inside = _inside_inner_box(P, F, q)
+    todo = np.flatnonzero(~inside)
+    for s in range(0, todo.size, chunk):
+        e_ = min(s + chunk, todo.size)
+        qq = q[todo[s:e_]]
+        with np.errstate(all="ignore"):
+            g = np.argmax(scaled(qq) @ W, axis=1)
+        ok = np.ones(e_ - s, dtype=bool)
+        for (a, b, d, _), ref in zip(faces, refs):
+            got = _o3(P, a[g], b[g], d[g], qq)
+            ok &= (got == 0) | (got == ref[g])
+        inside[todo[s:e_]] = ok
+    rest = np.flatnonzero(~inside)
+    m = F.shape[0]
+    step = max(1, (1 << 20) // max(m, 1))
+    for s in range(0, rest.size, step):
+        idx = rest[s:s + step]
+        qq = np.repeat(q[idx], m)
+        fr = np.tile(np.arange(m), idx.size)
+        sg = _o3(P, F[fr, 0], F[fr, 1], F[fr, 2], qq).reshape(idx.size, m)
+        neg = sg < 0
+        hit = neg.any(axis=1)
+        result[idx[hit]] = np.argmax(neg[hit], axis=1)
     return result

@@ -1,0 +1,134 @@
+#!/usr/bin/env python
+"""3-D benchmarks, every ratio measured within one run.
+
+1. ``verify.check`` of scipy's tetrahedralization of N uniform points against
+   scipy's own build time (goal at 1e6 points: at most 1.5x), and of the exact
+   Kuhn tetrahedralization of a k x k x k lattice (every interior face a
+   cospherical tie), with the peak memory of the check (tracemalloc: numpy
+   reports its buffers; inputs excluded).
+2. ``verify.check_hull`` of scipy's ConvexHull of N uniform points against the
+   ConvexHull build time (goal at 1e6: at most 1x).
+3. Our exact triangulator ``triangulate.delaunay`` on N uniform points against
+   scipy (goal: 1e4 in <= 10 s, 1e5 in <= 180 s).  TetGen is not timed: the
+   ``tetgen`` package cannot tetrahedralize a bare point set (see fuzz/targets3d.py).
+
+    python benchmarks/bench_3d.py [--quick] [--repeat R]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import tracemalloc
+
+import numpy as np
+
+
+def _best(fn, repeat):
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def kuhn_lattice(k):
+    """Points of the k^3 integer lattice and its Kuhn tetrahedralization (6 per cube),
+    positive volume, built with numpy."""
+    g = np.mgrid[0:k, 0:k, 0:k].reshape(3, -1).T.astype(np.float64)
+    idx = lambda x, y, z: (x * k + y) * k + z
+    x, y, z = (a.ravel() for a in np.mgrid[0:k - 1, 0:k - 1, 0:k - 1])
+    tets = []
+    steps = {0: (1, 0, 0), 1: (0, 1, 0), 2: (0, 0, 1)}
+    for perm in ((0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)):
+        cur = [x.copy(), y.copy(), z.copy()]
+        path = [idx(*cur)]
+        for axis in perm:
+            d = steps[axis]
+            cur = [cur[i] + d[i] for i in range(3)]
+            path.append(idx(*cur))
+        t = np.stack(path, axis=1)
+        # odd permutations of the axes give negative volume: swap two vertices
+        parity = sum(perm[i] > perm[j] for i in range(3) for j in range(i + 1, 3)) % 2
+        if parity:
+            t = t[:, [1, 0, 2, 3]]
+        tets.append(t)
+    return g, np.ascontiguousarray(np.concatenate(tets), dtype=np.int64)
+
+
+def _peak(fn):
+    tracemalloc.start()
+    out = fn()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak / 2 ** 20, out
+
+
+def main(argv=None) -> int:
+    import scipy.spatial as sp
+
+    import triangulate
+    import verify
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--repeat", type=int, default=1)
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(0)
+    sizes = (10_000, 100_000) if args.quick else (100_000, 1_000_000)
+    lattice_k = 30 if args.quick else 100
+    hull_n = 100_000 if args.quick else 1_000_000
+    ours = (2_000, 10_000) if args.quick else (10_000, 100_000)
+    status = 0
+
+    print("verify.check in 3-D (scipy.spatial.Delaunay input)")
+    print(f"{'input':<28} {'tets':>9} {'scipy build s':>14} {'verify s':>9} {'ratio':>6} "
+          f"{'peak MB':>8} {'valid':>6}")
+    for n in sizes:
+        P = rng.random((n, 3))
+        tb, d = _best(lambda: sp.Delaunay(P), args.repeat)
+        tv, r = _best(lambda: verify.check(d), args.repeat)
+        peak, _ = _peak(lambda: verify.check(d))
+        ratio = tv / tb
+        print(f"{'uniform ' + format(n, ','):<28} {len(d.simplices):>9} {tb:>14.2f} {tv:>9.2f} "
+              f"{ratio:>6.2f} {peak:>8.0f} {str(r.ok):>6}")
+        if n == 1_000_000 and ratio > 1.5:
+            status = 1
+        del d
+    g, T = kuhn_lattice(lattice_k)
+    tv, r = _best(lambda: verify.check(g, T), args.repeat)
+    peak, _ = _peak(lambda: verify.check(g, T))
+    tb, d = _best(lambda: sp.Delaunay(g), 1)
+    print(f"{f'lattice {lattice_k}^3 (Kuhn, ties)':<28} {len(T):>9} {tb:>14.2f} {tv:>9.2f} "
+          f"{tv / tb:>6.2f} {peak:>8.0f} {str(r.ok):>6}   "
+          f"({r.stats.get('cospherical_ties', 0)} ties; scipy's own lattice result "
+          f"{'valid' if verify.check(d).ok else 'INVALID'})")
+    del d, T
+
+    print("\nverify.check_hull (scipy.spatial.ConvexHull input)")
+    P = rng.random((hull_n, 3))
+    tb, h = _best(lambda: sp.ConvexHull(P), args.repeat)
+    tv, r = _best(lambda: verify.check_hull(h), args.repeat)
+    print(f"uniform {hull_n:,}: {len(h.simplices)} facets, scipy build {tb:.2f} s, check_hull "
+          f"{tv:.2f} s, ratio {tv / tb:.2f} (goal <= 1), valid {r.ok}")
+    if hull_n == 1_000_000 and tv > tb:
+        status = 1
+
+    print("\ntriangulate.delaunay on 3-D points (exact, pure Python) vs scipy")
+    print(f"{'points':>8} {'ours s':>9} {'scipy s':>8} {'ratio':>7} {'goal s':>7} {'verified':>9}")
+    for n in ours:
+        P = rng.random((n, 3))
+        to, tri = _best(lambda: triangulate.delaunay(P), 1)
+        ts, _ = _best(lambda: sp.Delaunay(P), args.repeat)
+        ok = verify.check(P, tri.simplices).ok
+        goal = {10_000: 10, 100_000: 180}.get(n)
+        print(f"{n:>8} {to:>9.2f} {ts:>8.3f} {to / ts:>7.0f} {goal or '-':>7} {str(ok):>9}")
+        if goal and to > goal:
+            status = 1
+    print("TetGen: not timed (the tetgen package segfaults without input faces; see fuzz/targets3d.py)")
+    return status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
