@@ -23,6 +23,16 @@ quad-edge layouts (flat lists, ``array``, numpy arrays, an object per edge).
 
 Run ``python benchmarks/bench_triangulate.py`` (1e5 points, 3 repeats) or
 ``--quick`` (2e4 points, 1 repeat); ``--strict`` exits 1 if the target is missed.
+
+``--vectorized`` runs the table of issue 11 instead: ``method="vectorized"``
+against ``dc``, scipy and Triangle on 1e4, 1e5 and 1e6 uniform points, a 1e5-point
+grid and a 1e5-point rounded circle (one run each, as the issue asks; ``--repeat``
+to keep the best of more), peak memory of each builder in a fresh subprocess,
+whether the triangles equal dc's, the targets on 1e6 uniform points (at most 1/3
+of scipy's time, at most 2.5x Triangle's), and where the vectorized build spends
+its time (``vectorized.build(profile=True)``: seconds per phase and the share of
+the predicates' batch functions in each).  ``--sizes`` picks the uniform sizes
+(``--quick``: 1e4 and 1e5 only, 2e4-point grid and circle).
 """
 
 from __future__ import annotations
@@ -77,6 +87,7 @@ def _scipy(points):
 BUILDERS = {
     "triangulate dc": _ours("dc"),
     "triangulate incremental": _ours("incremental"),
+    "triangulate vectorized": _ours("vectorized"),
     "dylaunator": _dylaunator,
     "Triangle": _triangle,
     "scipy.spatial.Delaunay": _scipy,
@@ -84,8 +95,17 @@ BUILDERS = {
 EXTRA = {"triangulate dc, vertical cuts": _dc_vertical}
 
 
-def _points(n, seed):
-    return np.random.default_rng(seed).random((n, 2))
+def _points(n, seed, family="uniform"):
+    """``n`` points of a family: uniform in the unit square, an integer grid of about
+    ``n`` points, or ``n`` points rounded onto the unit circle."""
+    rng = np.random.default_rng(seed)
+    if family == "grid":
+        side = max(2, int(round(n ** 0.5)))
+        return np.stack(np.meshgrid(np.arange(side), np.arange(side)), axis=-1).reshape(-1, 2).astype(np.float64)
+    if family == "circle":
+        theta = rng.random(n) * 2 * np.pi
+        return np.column_stack([np.cos(theta), np.sin(theta)])
+    return rng.random((n, 2))
 
 
 def _status_kib(field):
@@ -110,16 +130,16 @@ def _reset_peak():
         return False
 
 
-def _child(name, n, seed) -> int:
+def _child(name, n, seed, family="uniform") -> int:
     """Subprocess entry: build once, print the peak-RSS increase (KiB) as JSON.
 
     The peak is this process's own (``VmHWM``, reset to the current RSS just
     before the build): ``ru_maxrss`` would carry the parent's high-water mark
     across fork and exec on Linux.
     """
-    points = _points(n, seed)
+    points = _points(n, seed, family)
     builder = {**BUILDERS, **EXTRA}[name]
-    builder(points[:100])                    # imports and first-call set-up before the baseline
+    builder(_points(100, seed))              # imports and first-call set-up before the baseline
     before = _status_kib("VmRSS")
     if before is not None and _reset_peak():
         builder(points)
@@ -132,8 +152,9 @@ def _child(name, n, seed) -> int:
     return 0
 
 
-def _peak_memory_mb(name, n, seed):
-    cmd = [sys.executable, os.path.abspath(__file__), "--child", name, "--points", str(n), "--seed", str(seed)]
+def _peak_memory_mb(name, n, seed, family="uniform"):
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", name, "--points", str(n), "--seed", str(seed),
+           "--family", family]
     env = dict(os.environ)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
@@ -194,6 +215,83 @@ def format_table(rows, facts) -> tuple[str, bool]:
                  f"({ours / base:.2f}x dylaunator)")
     lines.append("peak MB: peak resident set size during the build minus the resident size before it, "
                  "in a fresh subprocess per builder (Linux VmHWM after resetting it)")
+    return "\n".join(lines), met
+
+
+# --------------------------------------------------------------------------- issue 11
+
+VECTOR_PEERS = ("triangulate vectorized", "triangulate dc", "scipy.spatial.Delaunay", "Triangle")
+
+
+def _profile_line(points) -> str:
+    """One profiled vectorized build: seconds per phase, predicates' share in brackets."""
+    from triangulate import _common, vectorized
+    prep = _common.prepare(points, "delaunay")
+    ranked = np.column_stack([np.asarray(prep.xs), np.asarray(prep.ys)])
+    _, _, stats = vectorized.build(ranked, profile=True)
+    prof = stats.pop("profile")
+    total = sum(p["seconds"] for p in prof.values())
+    pred = sum(p["predicates"] for p in prof.values())
+    parts = ", ".join(f"{k} {v['seconds']:.2f} ({v['predicates']:.2f})" for k, v in prof.items())
+    counts = ", ".join(f"{k} {v}" for k, v in stats.items())
+    return (f"  build {total:.2f} s, predicates {pred:.2f} s ({pred / total:.0%}), index arithmetic, "
+            f"gathers and scatters {total - pred:.2f} s; per phase (predicates): {parts}\n  counts: {counts}")
+
+
+def vectorized_table(sizes, side, repeat, seed) -> tuple[str, bool]:
+    """The issue-11 table: seconds, peak MB and agreement with dc per case and builder."""
+    builders = _available({name: BUILDERS[name] for name in VECTOR_PEERS})
+    cases = [("uniform", n) for n in sizes] + [("grid", side), ("circle", side)]
+    lines = [f"vectorized triangulator benchmark (seed {seed}); best of {repeat} interleaved run(s) per case",
+             f"{'case':<18}{'builder':<26}{'seconds':>9}{'x vectorized':>14}{'peak MB':>9}{'triangles':>11}"
+             f"  same as dc", "-" * 98]
+    profiles = []
+    met = True
+    verdicts = []
+    skipped = []
+    for family, n in cases:
+        points = _points(n, seed, family)
+        case_builders = dict(builders)
+        if family == "circle" and case_builders.pop("scipy.spatial.Delaunay", None):
+            # measured: Qhull takes over 100 s on 2e4 rounded-circle points
+            skipped.append("scipy skipped on the rounded circle (Qhull took 104 s on 2e4 such points)")
+        best = dict.fromkeys(case_builders, float("inf"))
+        results = {}
+        for _ in range(repeat):
+            for name, build in case_builders.items():
+                start = time.perf_counter()
+                results[name] = build(points)
+                best[name] = min(best[name], time.perf_counter() - start)
+        ref = results.get("triangulate dc")
+        ref_set = None if ref is None else {frozenset(t) for t in np.asarray(ref).tolist()}
+        label = f"{family} {len(points)}"
+        for name in case_builders:
+            same = "-" if ref_set is None else \
+                ("yes" if {frozenset(t) for t in np.asarray(results[name]).tolist()} == ref_set else "NO")
+            peak = _peak_memory_mb(name, n, seed, family)
+            lines.append(f"{label:<18}{name:<26}{best[name]:>9.3f}"
+                         f"{best[name] / best['triangulate vectorized']:>14.2f}{peak:>9.1f}"
+                         f"{len(results[name]):>11}  {same}")
+            label = ""
+        vec = best["triangulate vectorized"]
+        if "triangulate dc" in best:
+            verdicts.append(f"{family} {len(points)}: vectorized {'faster' if vec < best['triangulate dc'] else 'SLOWER'}"
+                            f" than dc ({vec / best['triangulate dc']:.2f}x)")
+        if family == "uniform" and n == max(sizes):
+            for peer, limit, text in (("scipy.spatial.Delaunay", 1 / 3, "at most 1/3 of scipy's time"),
+                                      ("Triangle", 2.5, "at most 2.5x Triangle's time")):
+                if peer in best:
+                    ok = vec <= limit * best[peer]
+                    met &= ok
+                    verdicts.append(f"target on {n} uniform points, {text}: {'met' if ok else 'MISSED'} "
+                                    f"({vec / best[peer]:.2f}x {peer})")
+        profiles.append(f"{family} {len(points)}:\n" + _profile_line(points))
+    lines.append("-" * 98)
+    lines += verdicts + skipped
+    lines.append("peak MB: peak resident set size during the build minus the resident size before it, "
+                 "in a fresh subprocess per builder (Linux VmHWM after resetting it)")
+    lines.append("where the vectorized build spends its time (a separate profiled run per case; seconds):")
+    lines += profiles
     return "\n".join(lines), met
 
 
@@ -284,13 +382,31 @@ def main(argv=None) -> int:
     parser.add_argument("--strict", action="store_true", help="exit 1 if the target is missed")
     parser.add_argument("--cuts", action="store_true", help="also time vertical-cuts divide and conquer")
     parser.add_argument("--structures", action="store_true", help="also compare quad-edge layouts")
+    parser.add_argument("--vectorized", action="store_true", help="the issue-11 table for method='vectorized'")
+    parser.add_argument("--sizes", default="10000,100000,1000000",
+                        help="uniform sizes of --vectorized (comma-separated)")
+    parser.add_argument("--family", default="uniform", help=argparse.SUPPRESS)
     parser.add_argument("--child", help=argparse.SUPPRESS)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code or 0)
     if args.child:
-        return _child(args.child, args.points, args.seed)
+        return _child(args.child, args.points, args.seed, args.family)
+    if args.vectorized:
+        try:
+            sizes = [int(float(x)) for x in args.sizes.split(",")]
+        except ValueError:
+            print("bench_triangulate: --sizes must be comma-separated integers", file=sys.stderr)
+            return 2
+        if args.quick:
+            sizes, side = [10_000, 100_000], 20_000
+        else:
+            side = 100_000
+        repeat = args.repeat if "--repeat" in (argv if argv is not None else sys.argv[1:]) else 1
+        table, met = vectorized_table(sizes, side, repeat, args.seed)
+        print(table)
+        return 1 if (args.strict and not met) else 0
     if args.quick:
         args.points, args.repeat = 20_000, 1
     if args.points < 3 or args.repeat < 1:
