@@ -18,8 +18,6 @@ The schedule, and so every count and reproducer, does not depend on
 
 from __future__ import annotations
 
-import os
-import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -38,13 +36,8 @@ def open_adapter(impl: str, predicate: str, *, timeout: float):
     """The gate adapter running ``impl`` in child processes (``ValueError`` if it cannot be used)."""
     from predicates.gate import adapters
 
-    if is_adapter_spec(impl):
-        return adapters.open_implementation(impl, predicates=[predicate], timeout=timeout)
-    # A Python function served over the exec: protocol, in a child that sees our import path.
-    adapters.open_implementation(impl, predicates=[predicate])      # fail here, with the gate's message
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    return adapters.ExecAdapter([sys.executable, "-m", "predicates.gate.serve", impl], impl, timeout=timeout,
-                                predicates=[predicate], env=env)
+    # A Python function is served over the exec: protocol by a child that sees our import path.
+    return adapters.open_implementation(impl, predicates=[predicate], timeout=timeout, isolate=True)
 
 
 class _Row:

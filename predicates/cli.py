@@ -65,6 +65,9 @@ def register(subparsers) -> None:
                         help="seconds an exec:/ctypes: implementation may take per case (default 10)")
     parser.add_argument("--overall-timeout", type=_positive_seconds, metavar="S",
                         help="seconds the whole exec:/ctypes: run may take (default: no limit)")
+    parser.add_argument("--isolate", action="store_true",
+                        help="run a MODULE:FUNCTION --impl/--baseline in a child process too, so that "
+                             "--timeout applies and a crash is contained")
     parser.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report (one test case per "
                                                          "predicate and family)")
     parser.add_argument("--export", metavar="DIR",
@@ -114,6 +117,8 @@ def run_conformance(args) -> int:
 
     if args.impl is None and args.convention != "shewchuk":
         return _usage_error("--convention applies to --impl only (our predicates use Shewchuk's)")
+    if args.isolate and args.impl is None and args.baseline is None:
+        return _usage_error("--isolate applies to --impl and --baseline (ours run in-process)")
     try:
         cases = conformance.load_corpus(args.corpus)
     except conformance.CorpusError as exc:
@@ -127,11 +132,13 @@ def run_conformance(args) -> int:
         candidate = baseline = None
         if args.impl is not None:
             candidate = adapters.open_implementation(args.impl, predicates=predicates or None,
-                                                     timeout=args.timeout, overall_timeout=args.overall_timeout)
+                                                     timeout=args.timeout, overall_timeout=args.overall_timeout,
+                                                     isolate=args.isolate)
             predicates = predicates or list(candidate.predicates)
         if args.baseline is not None:
             baseline = adapters.open_implementation(args.baseline, predicates=predicates or None,
-                                                    timeout=args.timeout, overall_timeout=args.overall_timeout)
+                                                    timeout=args.timeout, overall_timeout=args.overall_timeout,
+                                                    isolate=args.isolate)
             predicates = predicates or list(baseline.predicates)
         selected = conformance.select_cases(cases, predicates or None, families or None)
     except ValueError as exc:

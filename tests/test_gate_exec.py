@@ -8,6 +8,7 @@ every expected mismatch set is known before the gate runs.
 from __future__ import annotations
 
 import json
+import textwrap
 import time
 
 import pytest
@@ -231,3 +232,29 @@ def test_handmade_case_orders_are_independent(tmp_path, small_cases):
     path = write_corpus(tmp_path / "small.json", small_cases)
     status, out, _ = run_cli("conformance", "--impl", spec, "--corpus", str(path))
     assert status == 0 and f"({len(small_cases)} cases)" in out
+
+
+def test_isolate_contains_a_python_crash_and_hang(tmp_path, monkeypatch, small_cases):
+    crash, hang = small_cases[1], small_cases[4]
+    (tmp_path / "fragile.py").write_text(textwrap.dedent(f"""
+        import ctypes, time
+        import oracles
+
+        def mystery(*x):
+            if list(x) == {list(crash.coords)!r}:
+                ctypes.string_at(0)           # a segfault, as a C extension might
+            if list(x) == {list(hang.coords)!r}:
+                time.sleep(3600)
+            return oracles.orient2d(*x)
+    """))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    orient2d = [c for c in small_cases if c.predicate == "orient2d"]
+    path = write_corpus(tmp_path / "small.json", orient2d)
+    status, out, _ = run_cli("conformance", "--impl", "fragile:mystery", "--predicate", "orient2d", "--isolate",
+                             "--timeout", "2", "--corpus", str(path), "--format", "json")
+    report = json.loads(out)
+    assert status == 3
+    assert {m["id"]: m["kind"] for m in report["mismatches"]} == {crash.id: "crash", hang.id: "timeout"}
+    assert "SIGSEGV" in next(m["got"] for m in report["mismatches"] if m["kind"] == "crash")
+    status, _, err = run_cli("conformance", "--isolate")
+    assert status == 2 and "--isolate applies" in err

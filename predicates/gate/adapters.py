@@ -342,7 +342,7 @@ def infer_predicate(spec: str, symbol: str) -> str:
 
 
 def open_implementation(spec: str, *, predicates=None, timeout: float = 10.0,
-                        overall_timeout: float | None = None) -> Adapter:
+                        overall_timeout: float | None = None, isolate: bool = False) -> Adapter:
     """The adapter for an ``--impl`` spec: ``module:function``, ``exec:COMMAND ARGS`` or ``ctypes:LIB:SYMBOL``.
 
     ``predicates`` restricts or names what it computes (otherwise read from
@@ -351,7 +351,9 @@ def open_implementation(spec: str, *, predicates=None, timeout: float = 10.0,
     child-process kinds.  Raises :class:`ImplementationError` (a
     ``ValueError``) when the implementation cannot be used at all: a module,
     program, library or symbol that does not exist, a bad spec, or a
-    predicate that cannot be told.
+    predicate that cannot be told.  ``isolate=True`` runs a ``module:function``
+    in a child process too (served by ``python -m predicates.gate.serve``),
+    so that the timeouts apply and a crash is contained.
     """
     if not isinstance(spec, str) or not spec:
         raise ImplementationError(f"--impl {spec!r}: expected module:function, exec:COMMAND or ctypes:LIB:SYMBOL")
@@ -383,8 +385,14 @@ def open_implementation(spec: str, *, predicates=None, timeout: float = 10.0,
         raise ImplementationError(f"--impl {spec!r}: expected module:function, "
                                   f"e.g. pyrobust_predicates:orient2d (or exec:COMMAND, ctypes:LIB:SYMBOL)")
     module_name, attr_path = spec.split(":")
-    function = _import_callable(spec, module_name, attr_path)
+    function = _import_callable(spec, module_name, attr_path)   # importable here, or exit 2 here
     predicate = chosen or (infer_predicate(spec, attr_path.rsplit(".", 1)[-1]),)
+    if isolate:
+        # The child sees our import path, so it imports what we just imported.
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+        argv = [sys.executable, "-m", "predicates.gate.serve", *(f"{p}={spec}" for p in predicate)]
+        return ExecAdapter(argv, spec, timeout=timeout, overall_timeout=overall_timeout, predicates=predicate,
+                           env=env)
     return CallableAdapter({p: function for p in predicate}, spec, module_name, attr_path)
 
 

@@ -3,7 +3,8 @@
 ``python -m predicates.gate.serve MODULE:FUNCTION [MODULE:FUNCTION ...]``
 answers request lines ``NAME X1 X2 ...`` (C99 hex floats) on stdin with one
 number a line on stdout, each function serving the predicate its name
-contains; ``python -m predicates.gate.serve MODULE`` serves the module's
+contains (``PREDICATE=MODULE:FUNCTION`` names it when the name does not);
+``python -m predicates.gate.serve MODULE`` serves the module's
 ``orient2d``, ``incircle``, ``orient3d`` and ``insphere``.  It is the
 reference implementation of the protocol's program side, and lets any Python
 implementation be gated through ``exec:`` (a crash of the interpreter then
@@ -21,9 +22,10 @@ from .adapters import ARITY, PREDICATES, _import_callable, infer_predicate
 def _functions(specs) -> dict:
     table = {}
     for spec in specs:
+        named, _, spec = spec.rpartition("=")
         if ":" in spec:
             module, _, attr = spec.partition(":")
-            table[infer_predicate(spec, attr.rsplit(".", 1)[-1])] = _import_callable(spec, module, attr)
+            table[named or infer_predicate(spec, attr.rsplit(".", 1)[-1])] = _import_callable(spec, module, attr)
         else:
             module = importlib.import_module(spec)
             table.update({p: getattr(module, p) for p in PREDICATES if callable(getattr(module, p, None))})
