@@ -8,10 +8,16 @@ Stages (each vectorized; no Python loop per element):
 
 ``A``       the float filter of the scalar predicates, run over chunks of rows
             so that temporaries stay in cache and peak memory stays bounded;
-``scaled``  the same filter on the rows A left, each row first multiplied by
-            a power of two that brings its largest coordinate below 1: rows
-            with large or tiny coordinates, whose float evaluation overflowed
-            or underflowed, are decided here at nearly the price of easy rows;
+            a chunk far from unit scale is first multiplied by a power of two
+            (large or tiny coordinates cost nearly what unit ones do);
+``A2``      the filter again on the rows A left, where A may have over- or
+            underflowed: each row scaled exactly by a power of two that brings
+            its largest monomial near 1, its base point chosen against
+            cancellation; each row scaled so its largest coordinate is below 1;
+            for rows spanning many binades, the filter in an arithmetic with
+            53-bit significands and unbounded exponents.  Incircle rows also
+            get Shewchuk's tighter permanent bound here (for orient2d the
+            unbounded-exponent pass comes after B);
 ``B``       (orient2d) exact products of the rounded differences, exact when
             those differences were, in float expansion arithmetic;
 ``exact``   the determinant of the rows the earlier stages left undecided, on
@@ -36,7 +42,7 @@ import numpy as np
 
 from ._validate import as_coordinate_array
 from .bounds import (
-    INCIRCLE_A, INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
+    INCIRCLE_A, INCIRCLE_A_LIFTS, ORIENT2D_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
@@ -54,12 +60,12 @@ EXACT_CHUNK_ROWS = 1 << 12   # rows per exact-stage chunk (measured: 1.7x faster
 class StageStats:
     """Counts of decisions per stage, accumulated over the calls it is passed to.
 
-    ``counts`` maps a stage name (``"A"``, ``"scaled"``, ``"B"``, ``"exact"``)
-    to the number of queries it decided; ``total`` is their sum.
+    ``counts`` maps a stage name (``"A"``, ``"A2"``, ``"B"``, ``"exact"``) to
+    the number of queries it decided; ``total`` is their sum.
     """
 
     def __init__(self):
-        self.counts = {"A": 0, "scaled": 0, "B": 0, "exact": 0}
+        self.counts = {"A": 0, "A2": 0, "B": 0, "exact": 0}
 
     def add(self, stage: str, n: int) -> None:
         """Record ``n`` decisions taken by ``stage``."""
@@ -278,10 +284,11 @@ def _insphere_filter(cols, scaled=False, work=None):
     return det, _decide(det, bound, scaled)
 
 
-def _incircle_permanent_filter(cols, scaled=False):
+def _incircle_permanent_terms(ax, ay, bx, by, cx, cy, dx, dy):
     """Incircle's stage A with Shewchuk's permanent (absolute values of the 2x2
     products) instead of the AM-GM bound of ``_incircle_terms``, which is far too
-    loose when the lifts differ by hundreds of binary orders (wide-exponent rows).
+    loose when the lifts differ by hundreds of binary orders (wide-exponent rows):
+    ``(det, errbound)``, on numpy arrays or on :class:`_WideFloat`.
 
     Underflow guard: each product may carry an absolute error of 2**-1075 beyond
     its relative one, propagated through its cofactor: the four squares of a lift
@@ -290,7 +297,6 @@ def _incircle_permanent_filter(cols, scaled=False):
     = 2**-1070 is 32 times that unit, so ``UNDERFLOW_GUARD * (sum |minor| + sum
     lifts + 1)`` bounds it with 16x to spare for the roundings of the guard itself.
     """
-    ax, ay, bx, by, cx, cy, dx, dy = cols
     adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
     bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
     cdxady, adxcdy = cdx * ady, adx * cdy
@@ -300,10 +306,23 @@ def _incircle_permanent_filter(cols, scaled=False):
     clift = cdx * cdx + cdy * cdy
     ma, mb, mc = bdxcdy - cdxbdy, cdxady - adxcdy, adxbdy - bdxady
     det = alift * ma + blift * mb + clift * mc
-    permanent = ((np.abs(bdxcdy) + np.abs(cdxbdy)) * alift + (np.abs(cdxady) + np.abs(adxcdy)) * blift
-                 + (np.abs(adxbdy) + np.abs(bdxady)) * clift)
-    guard = UNDERFLOW_GUARD * ((np.abs(ma) + np.abs(mb) + np.abs(mc)) + (alift + blift + clift) + 1.0)
-    return det, _decide(det, INCIRCLE_A * permanent + guard, scaled)
+    permanent = ((abs(bdxcdy) + abs(cdxbdy)) * alift + (abs(cdxady) + abs(adxcdy)) * blift
+                 + (abs(adxbdy) + abs(bdxady)) * clift)
+    guard = UNDERFLOW_GUARD * ((abs(ma) + abs(mb) + abs(mc)) + (alift + blift + clift) + 1.0)
+    return det, INCIRCLE_A * permanent + guard
+
+
+def _orient2d_classic_terms(ax, ay, bx, by, cx, cy):
+    """Shewchuk's orient2d stage A, ``(det, errbound)``: for :class:`_WideFloat`, where
+    nothing underflows, so no guard is needed."""
+    detleft = (ax - cx) * (by - cy)
+    detright = (ay - cy) * (bx - cx)
+    return detleft - detright, ORIENT2D_A * (abs(detleft) + abs(detright))
+
+
+def _incircle_permanent_filter(cols, scaled=False, work=None):
+    det, bound = _incircle_permanent_terms(*cols)
+    return det, _decide(det, bound, scaled)
 
 
 _FILTERS = {"orient2d": _orient2d_filter, "incircle": _incircle_filter,
@@ -398,19 +417,10 @@ def _largest_monomial(form, points):
     return form(*[_Tropical(exponent[:, j]) for j in range(diffs.shape[1])]).e
 
 
-def _monomial_filter(name, block):
-    """Third float pass, for rows whose exponents span widely: ``(signs, decided)``.
-
-    The base point (the one the others are differenced against) is chosen per row to
-    make the largest monomial of the determinant, estimated on the exponents of the
-    float differences, smallest: a far-away base point makes every difference huge and
-    the determinant a cancellation of huge terms that no float filter resolves.  The
-    chosen point is swapped with the last one (a transposition: the sign flips).  Each
-    row is then scaled by the power of two that brings that monomial near 1, so the
-    terms that decide the sign neither underflow nor overflow.  Only rows the scaling
-    leaves exact are eligible; on them the filter's own analysis holds unchanged (the
-    forms are homogeneous), and overflow in the bound or det makes it defer as always.
-    """
+def _best_base(name, block):
+    """``(swapped, flip, largest)``: ``block`` with each row's best base point swapped
+    into the last place, the sign factor of that transposition (+1 or -1), and the
+    exponent of the row's largest monomial for that base (see _monomial_filter)."""
     form, dim = _exact_formulas.DIFFERENCE_FORMS[name]
     m, k = block.shape[0], block.shape[1] // dim
     points = block.reshape(m, k, dim)
@@ -426,10 +436,28 @@ def _monomial_filter(name, block):
     order[np.arange(m), best] = k - 1
     order[:, -1] = best
     swapped = np.take_along_axis(points, order[:, :, None], axis=1).reshape(m, k * dim)
+    flip = np.where(best == k - 1, 1, -1).astype(np.int8)
+    return swapped, flip, largest
+
+
+def _monomial_filter(name, block):
+    """Third float pass, for rows whose exponents span widely: ``(signs, decided)``.
+
+    The base point (the one the others are differenced against) is chosen per row to
+    make the largest monomial of the determinant, estimated on the exponents of the
+    float differences, smallest: a far-away base point makes every difference huge and
+    the determinant a cancellation of huge terms that no float filter resolves.  The
+    chosen point is swapped with the last one (a transposition: the sign flips).  Each
+    row is then scaled by the power of two that brings that monomial near 1, so the
+    terms that decide the sign neither underflow nor overflow.  Only rows the scaling
+    leaves exact are eligible; on them the filter's own analysis holds unchanged (the
+    forms are homogeneous), and overflow in the bound or det makes it defer as always.
+    """
+    swapped, flip, largest = _best_base(name, block)
     shift = np.where(largest > _NO_EXPONENT // 2, -(largest // _DEGREE[name]), 0)
     scaled = np.ldexp(swapped, shift[:, None])
     exact = np.all(np.ldexp(scaled, -shift[:, None]) == swapped, axis=1)
-    flip = np.where(best == k - 1, 1, -1).astype(np.int8)
+    m = block.shape[0]
     signs = np.zeros(m, dtype=np.int8)
     decided = np.zeros(m, dtype=bool)
     for start in range(0, m, CHUNK_ROWS):
@@ -438,6 +466,86 @@ def _monomial_filter(name, block):
         ok &= exact[start:stop]
         np.sign(det, out=det)
         signs[start:stop] = np.where(ok, det, 0.0).astype(np.int8) * flip[start:stop]
+        decided[start:stop] = ok
+    return signs, decided
+
+
+# --------------------------------------------------------------------------- unbounded exponents
+
+_ZERO_EXPONENT = -(1 << 40)    # the exponent given to 0: far below any real one
+
+
+class _WideFloat:
+    """Arrays of binary64 significands with int64 exponents: ``m * 2**e``, |m| in
+    [0.5, 1) or m = 0.  +, - and * are correctly rounded to 53 bits and never
+    overflow or underflow: a product of significands lies in [0.25, 1), a sum of
+    aligned ones is exact or rounded once in the normal range (an addend shifted
+    below 2**-1021 of the other is far below half its ulp, so the correctly
+    rounded sum is the larger operand, which is what the float sum gives).  So
+    Shewchuk's error analysis holds verbatim, without range conditions.
+    """
+
+    __slots__ = ("m", "e")
+
+    def __init__(self, m, e):
+        self.m, self.e = m, e
+
+    @classmethod
+    def of(cls, x):
+        m, e = np.frexp(x)
+        return cls(m, np.where(m != 0, e.astype(np.int64), _ZERO_EXPONENT))
+
+    @staticmethod
+    def _normal(m, e):
+        f, k = np.frexp(m)
+        return _WideFloat(f, np.where(f != 0, e + k, _ZERO_EXPONENT))
+
+    def __mul__(self, other):
+        other = other if isinstance(other, _WideFloat) else _WideFloat.of(np.float64(other))
+        return _WideFloat._normal(self.m * other.m, self.e + other.e)
+
+    __rmul__ = __mul__
+
+    def __add__(self, other):
+        other = other if isinstance(other, _WideFloat) else _WideFloat.of(np.float64(other))
+        first = self.e >= other.e
+        high_e = np.where(first, self.e, other.e)
+        high = np.where(first, self.m, other.m)
+        low = np.where(first, other.m, self.m)
+        shift = np.minimum(high_e - np.where(first, other.e, self.e), 1100).astype(np.int32)
+        return _WideFloat._normal(high + np.ldexp(low, -shift), high_e)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return _WideFloat(-self.m, self.e)
+
+    def __sub__(self, other):
+        return self + (-other if isinstance(other, _WideFloat) else -np.float64(other))
+
+    def __abs__(self):
+        return _WideFloat(np.abs(self.m), self.e)
+
+
+_WIDE_TERMS = {"orient2d": _orient2d_classic_terms, "incircle": _incircle_permanent_terms,
+               "orient3d": orient3d_terms, "insphere": lambda *c: insphere_terms(*c)[:2]}
+
+
+def _wide_float_filter(name, block):
+    """Fourth float pass: the filter in :class:`_WideFloat` arithmetic, ``(signs, decided)``,
+    the base point chosen as in :func:`_monomial_filter`.  Rows whose exponents
+    span too widely for any double scaling are decided here unless degenerate.
+    Decided where ``|det| - bound``, correctly rounded, is positive (then
+    ``|det| > bound`` exactly); the inputs are finite, so nothing here is inf or NaN.
+    """
+    swapped, flip, _ = _best_base(name, block)
+    signs = np.zeros(block.shape[0], dtype=np.int8)
+    decided = np.zeros(block.shape[0], dtype=bool)
+    for start in range(0, block.shape[0], CHUNK_ROWS):
+        stop = min(start + CHUNK_ROWS, block.shape[0])
+        det, bound = _WIDE_TERMS[name](*[_WideFloat.of(swapped[start:stop, j]) for j in range(block.shape[1])])
+        ok = (abs(det) - bound).m > 0
+        signs[start:stop] = np.where(ok, np.sign(det.m), 0.0).astype(np.int8) * flip[start:stop]
         decided[start:stop] = ok
     return signs, decided
 
@@ -459,7 +567,7 @@ def _signs(name, names, arrays, dim, stats):
     _check_stats(function, stats)
     coords, n = _prepare(function, names, arrays, dim)
     out = np.empty(n, dtype=np.int8)
-    counts = dict.fromkeys(("A", "scaled", "B", "exact"), 0)
+    counts = dict.fromkeys(("A", "A2", "B", "exact"), 0)
     filter_rows = _FILTERS[name]
     pending, waiting = [], 0
     prescale = True
@@ -479,7 +587,7 @@ def _signs(name, names, arrays, dim, stats):
             np.subtract(np.greater(det, 0.0).view(np.int8), np.less(det, 0.0).view(np.int8),
                         out=out[start:stop])
             undecided = np.flatnonzero(~decided)
-            counts["A" if factor == 1.0 else "scaled"] += (stop - start) - undecided.size
+            counts["A" if factor == 1.0 else "A2"] += (stop - start) - undecided.size
             # A chunk that deferred many rows, or needed scaling: scale the next one before
             # filtering (large or tiny coordinates come in runs; easy input never pays)
             prescale = factor != 1.0 or (stop - start) < 8 * undecided.size
@@ -497,40 +605,75 @@ def _signs(name, names, arrays, dim, stats):
     return out
 
 
+# Rows whose nonzero |coordinates| all lie in [2**-100, 2**100) cannot overflow or
+# underflow in any filter (degree 5 at most; a nonzero difference is at least
+# 2**-152): the first filter's failure there is genuine near-degeneracy, which no
+# rescaling changes, so the scaled passes skip them.
+_SAFE_RANGE = (2.0 ** -100, 2.0 ** 100)
+
+
 def _later_stages(name, names, coords, rows, out, counts):
-    """Decide ``rows`` (ascending indices the filter left) into ``out``: the monomial and
-    the scaled filter passes, orient2d's stage B, then the exact stage; non-finite rows
-    raise ``ValueError``."""
+    """Decide ``rows`` (ascending indices the filter left) into ``out``: the second float
+    passes (``A2``: rescaled, or with incircle's tighter permanent), orient2d's stage B,
+    the unbounded-exponent filter for rows spanning many binades, then the exact stage;
+    non-finite rows raise ``ValueError``."""
     _check_finite(f"{name}_signs", names, coords, rows)
     block = np.concatenate([arr[rows] for arr in coords], axis=1)
+    undecided = np.ones(rows.size, dtype=bool)
 
-    def settle(stage, signs, decided):
-        out[rows[decided]] = signs[decided]
+    def settle(stage, idx, signs, decided):
+        out[rows[idx[decided]]] = signs[decided]
         counts[stage] += int(decided.sum())
-        return ~decided
+        undecided[idx[decided]] = False
 
-    rest = settle("scaled", *_monomial_filter(name, block))
-    rows, block = rows[rest], block[rest]
-    if rows.size:
-        signs, decided, scaled = _scaled_filter(name, block)
-        rest = settle("scaled", signs, decided)
-        rows, block, scaled = rows[rest], block[rest], scaled[rest]
-    if name == "orient2d" and rows.size:
-        # On the scaled rows, which are exact copies wherever stage B's range holds
-        # (every nonzero entry normal), except where a nonzero entry rounded to zero.
-        signs, decided = _orient2d_stage_b(scaled[:, 0:2], scaled[:, 2:4], scaled[:, 4:6])
-        decided &= ~np.any((scaled == 0) & (block != 0), axis=1)
-        rest = settle("B", signs, decided)
-        rows, block = rows[rest], block[rest]
-    if rows.size:
-        out[rows] = _exact_signs(name, block)
-        counts["exact"] += rows.size
+    mags = np.abs(block)
+    safe = np.all((mags == 0) | ((mags >= _SAFE_RANGE[0]) & (mags < _SAFE_RANGE[1])), axis=1)
+    del mags
+    idx = np.flatnonzero(~safe)
+    copies = block                        # exact copies for stage B
+    if idx.size:
+        settle("A2", idx, *_monomial_filter(name, block[idx]))
+        idx = idx[undecided[idx]]
+    if idx.size:
+        signs, decided, scaled = _scaled_filter(name, block[idx])
+        settle("A2", idx, signs, decided)
+        if name == "orient2d":
+            copies = block.copy()
+            copies[idx] = scaled
+    if name == "incircle" and safe.any():
+        idx = np.flatnonzero(safe)
+        det, decided = _incircle_permanent_filter([block[idx, j] for j in range(block.shape[1])])
+        settle("A2", idx, np.sign(det).astype(np.int8), decided)
+    if name == "orient2d" and undecided.any():
+        idx = np.flatnonzero(undecided)
+        every = idx.size == rows.size
+        c = copies if every else copies[idx]
+        signs, decided = _orient2d_stage_b(c)
+        if copies is not block:
+            # The scaled copies are exact wherever stage B's range holds (every nonzero
+            # entry normal), except where a nonzero entry rounded to zero: excluded.
+            decided &= ~np.any((c == 0) & ((block if every else block[idx]) != 0), axis=1)
+        settle("B", idx, signs, decided)
+    # rows the int64 exact paths cannot take (exponents spanning more than 9 bits) would
+    # go to Python integers: outside the safe range, try the unbounded-exponent filter
+    idx = np.flatnonzero(undecided & ~safe)
+    if idx.size:
+        mantissa, exponent = np.frexp(block[idx])
+        nonzero = mantissa != 0
+        span = np.where(nonzero, exponent, -2000).max(axis=1) - np.where(nonzero, exponent, 2000).min(axis=1)
+        idx = idx[span > 9]
+        if idx.size:
+            settle("A2", idx, *_wide_float_filter(name, block[idx]))
+    idx = np.flatnonzero(undecided)
+    if idx.size:
+        out[rows[idx]] = _exact_signs(name, block if idx.size == rows.size else block[idx])
+        counts["exact"] += idx.size
 
 
 # --------------------------------------------------------------------------- orient2d stage B
 
-def _orient2d_stage_b(a, b, c):
-    """Vectorized stage B on rows already known to be finite.
+def _orient2d_stage_b(allc):
+    """Vectorized stage B on the rows (ax, ay, bx, by, cx, cy) of ``allc``, known finite.
 
     Returns ``(signs, decided)``: signs valid where ``decided`` is True.  Rows
     outside the float stages' safe range are never marked decided: inside it no
@@ -539,7 +682,6 @@ def _orient2d_stage_b(a, b, c):
     False there whatever the comparisons say.
     """
     low, high = ORIENT2D_RANGE
-    allc = np.concatenate([a, b, c], axis=1)
     mags = np.abs(allc)
     in_range = np.all((mags == 0) | ((mags >= 2.0 ** low) & (mags < 2.0 ** high)), axis=1)
     ax, ay, bx, by, cx, cy = (allc[:, j] for j in range(6))

@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 import predicates as P
 from predicates import exact as E
@@ -189,6 +189,8 @@ def test_every_stage_is_exact_on_the_exponent_palette(name, seed):
         np.testing.assert_array_equal(signs[decided], want[decided])
         signs, decided = V._monomial_filter(name, block)
         np.testing.assert_array_equal(signs[decided], want[decided])
+        signs, decided = V._wide_float_filter(name, block)
+        np.testing.assert_array_equal(signs[decided], want[decided])
         blocks = as_arrays(rows, dim, k)
         factor = V._chunk_scale(blocks)
         if factor != 1.0:
@@ -226,7 +228,7 @@ def test_orient2d_stage_b_on_scaled_rows_is_exact(seed):
     rows = palette_rows(seed, "orient2d")
     block = np.array(rows, dtype=np.float64)
     out = np.zeros(len(rows), dtype=np.int8)
-    counts = dict.fromkeys(("A", "scaled", "B", "exact"), 0)
+    counts = dict.fromkeys(("A", "A2", "B", "exact"), 0)
     with np.errstate(all="ignore"):
         V._later_stages("orient2d", ("a", "b", "c"), as_arrays(rows, 2, 3), np.arange(len(rows)), out, counts)
     np.testing.assert_array_equal(out, exact_signs("orient2d", rows))
@@ -250,7 +252,50 @@ def test_runs_of_scales_across_chunks_and_batches(name, monkeypatch):
     stats = P.StageStats()
     got = fn(*[block[:, j * dim:(j + 1) * dim] for j in range(k)], stats=stats)
     np.testing.assert_array_equal(got, exact_signs(name, block.tolist()))
-    assert stats.counts["scaled"] >= 300 and stats.total == block.shape[0]
+    assert stats.counts["A2"] >= 300 and stats.total == block.shape[0]
+
+
+_NEAR_HALF_ULP = [(1.0, 1.5 * 2.0 ** -53), (1.0, -1.5 * 2.0 ** -54), (1.0, 2.0 ** -53), (1.0 + 2.0 ** -52, 2.0 ** -53),
+                  (-0.75, 2.0 ** -54 + 2.0 ** -100), (2.0 ** 1000, 2.0 ** 946 * 1.25), (5e-324, 1e-320),
+                  (2.0 ** -1074, -(2.0 ** -1074)), (1.7e308, 1.7e308), (2.0 ** 600, 2.0 ** 540 + 2.0 ** 490)]
+
+
+@settings(max_examples=40, deadline=None)
+@example([(x, y, op) for x, y in _NEAR_HALF_ULP for op in "+-*"])
+@given(st.lists(st.tuples(st.floats(allow_nan=False, allow_infinity=False),
+                          st.floats(allow_nan=False, allow_infinity=False),
+                          st.sampled_from(["+", "-", "*"])), min_size=1, max_size=40))
+def test_wide_float_arithmetic_is_correctly_rounded(ops):
+    """_WideFloat against exact rationals: every operation is the exact result rounded to
+    53 bits (ties to even), with no exponent limit, so Shewchuk's analysis applies."""
+    from fractions import Fraction
+
+    def rounded(q: Fraction) -> Fraction:      # to 53 significant bits, ties to even
+        if q == 0:
+            return q
+        sign, q = (1 if q > 0 else -1), abs(q)
+        e = q.numerator.bit_length() - q.denominator.bit_length()
+        if Fraction(2) ** e > q:
+            e -= 1
+        scale = Fraction(2) ** (52 - e)
+        n = q * scale
+        whole = n.numerator // n.denominator
+        rest = n - whole
+        if rest > Fraction(1, 2) or (rest == Fraction(1, 2) and whole % 2):
+            whole += 1
+        return sign * whole / scale
+
+    xs = np.array([x for x, _, _ in ops])
+    ys = np.array([y for _, y, _ in ops])
+    a, b = V._WideFloat.of(xs), V._WideFloat.of(ys)
+    results = {"+": a + b, "-": a - b, "*": a * b}
+    for i, (x, y, op) in enumerate(ops):
+        got = results[op]
+        value = Fraction(float(got.m[i])) * Fraction(2) ** int(got.e[i]) if got.m[i] else Fraction(0)
+        fx, fy = Fraction(x), Fraction(y)
+        want = rounded({"+": fx + fy, "-": fx - fy, "*": fx * fy}[op])
+        assert value == want, (x, y, op)
+        assert got.m[i] == 0 or 0.5 <= abs(got.m[i]) < 1
 
 
 # --------------------------------------------------------------------------- arguments and warnings
