@@ -188,15 +188,18 @@ def as_simplices(value, n: int, width: int, what: str, function: str = "verify.c
     kind = raw.dtype.kind
     if kind == "O":
         flat = raw.ravel().tolist()
-        if not all(isinstance(x, numbers.Integral) and not isinstance(x, bool) for x in flat):
-            odd = next(x for x in flat if not isinstance(x, numbers.Integral) or isinstance(x, bool))
+        if all(isinstance(x, numbers.Integral) and not isinstance(x, bool) for x in flat):
+            # Python ints may exceed 64 bits: compare them before any conversion.
+            bad = np.array([not 0 <= int(x) < n for x in flat], dtype=bool).reshape(raw.shape)
+            arr = np.array([int(x) if 0 <= int(x) < n else 0 for x in flat],
+                           dtype=np.int64).reshape(raw.shape)
+            return arr, (bad if bad.any() else None)
+        if not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in flat):
+            odd = next(x for x in flat if not isinstance(x, numbers.Real) or isinstance(x, bool))
             raise ValueError(f"{function}(): argument {what} must hold integer indices, "
                              f"got {type(odd).__name__} {odd!r}")
-        # Python ints may exceed 64 bits: compare them before any conversion.
-        bad = np.array([not 0 <= int(x) < n for x in flat], dtype=bool).reshape(raw.shape)
-        arr = np.array([int(x) if 0 <= int(x) < n else 0 for x in flat],
-                       dtype=np.int64).reshape(raw.shape)
-        return arr, (bad if bad.any() else None)
+        raw = np.array([float(x) for x in flat], dtype=np.float64).reshape(raw.shape)
+        kind = "f"
     if kind == "f":
         integral = np.isfinite(raw) & (raw == np.floor(raw))
         if not integral.all():

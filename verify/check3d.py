@@ -47,7 +47,8 @@ from predicates import exact as _exact
 
 from ._simplices import as_simplices, match_faces
 from .certificates import approximate, fraction_text
-from .report import CHECKS, Report
+from .checker import _check_input, run_layers
+from .report import Report
 
 __all__ = ["check3d", "insphere_certificate", "orient3d_certificate", "point3_record"]
 
@@ -201,30 +202,14 @@ def check3d(points, simplices, *, source, orientation, strict, failure_cap, sink
     runners = {"input": _check_input, "orientation": _check_orientation, "edges": _check_faces,
                "vertices": _check_vertices, "coverage": _check_coverage, "hull": _check_hull,
                "euler": _check_euler, "delaunay": _check_delaunay}
-    passed = set()
-    for name in CHECKS:
-        not_passed = [p for p in PREREQUISITES[name] if p not in passed]
-        if not_passed:
-            report.skipped[name] = f"needs {', '.join(not_passed)} to pass"
-            continue
-        if ctx.m == 0 and name in _NEEDS_TETS:
-            report.skipped[name] = "no tetrahedra"
-            passed.add(name)
-            continue
-        start = time.perf_counter()
-        before = sink.count(name)
-        runners[name](ctx, sink, report.stats)
-        seconds[name] = time.perf_counter() - start
-        if sink.count(name) == before:
-            passed.add(name)
-            report.passed.append(name)
+    run_layers(ctx, sink, report, runners, PREREQUISITES, _NEEDS_TETS, "no tetrahedra")
     seconds["total"] = time.perf_counter() - total
-    report.failures = sink.failures
-    report.omitted = dict(sink.omitted)
     return report
 
 
 class _Context3:
+    cell, cells = "tetrahedron", "tetrahedra"   # names in messages and certificates
+
     def __init__(self, points, tets, bad_index, source, orientation, strict):
         self.P = points
         self.T = tets                 # positively oriented after the orientation check
@@ -243,43 +228,10 @@ class _Context3:
     def tet(self, t) -> list:
         return [int(v) for v in self.T_given[int(t)]]
 
+    tri = tet   # the shared input check's name for a cell
+
     def pt(self, i, role=None) -> dict:
         return point3_record(int(i), self.P[int(i)], role)
-
-
-# --------------------------------------------------------------------------- input
-
-def _check_input(ctx, sink, stats):
-    P = ctx.P
-    nonfinite = np.flatnonzero(~np.isfinite(P).all(axis=1))
-    sink.many("input", nonfinite, lambda i: (
-        f"point {i} has a non-finite coordinate {tuple(float(v) for v in P[i])}",
-        {"points": [int(i)]}, {"points": [ctx.pt(i)]}))
-    if ctx.bad_index is not None:
-        raw = np.asarray(ctx.source.triangles)
-        rows = np.flatnonzero(ctx.bad_index.any(axis=1))
-
-        def out_of_range(t):
-            given = [int(v) if float(v) == int(v) else v for v in raw[t].tolist()]
-            wrong = [given[j] for j in range(4) if ctx.bad_index[t, j]]
-            return ((f"tetrahedron {t} {tuple(given)} refers to point"
-                     f"{'s' if len(wrong) > 1 else ''} {', '.join(map(str, wrong))}, but point "
-                     f"indices run from 0 to {ctx.n - 1}"),
-                    {"tetrahedra": [int(t)]}, {"tetrahedron": given, "points_available": ctx.n})
-        sink.many("input", rows, out_of_range)
-    T = ctx.T
-    repeated = np.zeros(ctx.m, dtype=bool)
-    for i, j in _TET_EDGES:
-        repeated |= T[:, i] == T[:, j]
-    if ctx.bad_index is not None:
-        repeated &= ~ctx.bad_index.any(axis=1)
-
-    def repeat(t):
-        tet = ctx.tet(t)
-        dup = next(v for v in tet if tet.count(v) > 1)
-        return (f"tetrahedron {t} {tuple(tet)} repeats vertex {dup}",
-                {"tetrahedra": [int(t)], "points": [dup]}, {"tetrahedron": tet})
-    sink.many("input", np.flatnonzero(repeated), repeat)
 
 
 # --------------------------------------------------------------------------- orientation

@@ -33,6 +33,7 @@ import numpy as np
 
 import predicates
 
+from ._simplices import as_simplices
 from .adapters import resolve
 from .certificates import (
     incircle_certificate,
@@ -128,14 +129,24 @@ def check(points, triangles=None, *, orientation: str = "ccw", strict: bool = Fa
     runners = {"input": _check_input, "orientation": _check_orientation, "edges": _check_edges,
                "vertices": _check_vertices, "coverage": _check_coverage, "hull": _check_hull,
                "euler": _check_euler, "delaunay": _check_delaunay}
+    run_layers(ctx, sink, report, runners, PREREQUISITES, _NEEDS_TRIANGLES, "no triangles")
+    seconds["total"] = time.perf_counter() - total
+    return report
+
+
+def run_layers(ctx, sink, report, runners, prerequisites, needs_cells, empty_reason) -> None:
+    """Run the checks of :data:`CHECKS` in order, each only when its prerequisites passed
+    (else it is listed in ``report.skipped``); with no simplices (``ctx.m == 0``) the checks
+    in ``needs_cells`` pass vacuously.  Fills ``report`` from ``sink``."""
+    seconds = report.stats.setdefault("seconds", {})
     passed = set()
     for name in CHECKS:
-        not_passed = [p for p in PREREQUISITES[name] if p not in passed]
+        not_passed = [p for p in prerequisites[name] if p not in passed]
         if not_passed:
             report.skipped[name] = f"needs {', '.join(not_passed)} to pass"
             continue
-        if ctx.m == 0 and name in _NEEDS_TRIANGLES:
-            report.skipped[name] = "no triangles"
+        if ctx.m == 0 and name in needs_cells:
+            report.skipped[name] = empty_reason
             passed.add(name)   # vacuously true; what empty input must satisfy is in coverage
             continue
         start = time.perf_counter()
@@ -145,10 +156,8 @@ def check(points, triangles=None, *, orientation: str = "ccw", strict: bool = Fa
         if sink.count(name) == before:
             passed.add(name)
             report.passed.append(name)
-    seconds["total"] = time.perf_counter() - total
     report.failures = sink.failures
     report.omitted = dict(sink.omitted)
-    return report
 
 
 def assert_valid(points, triangles=None, **kwargs) -> Report:
@@ -172,45 +181,7 @@ def _as_triangles(value, n: int):
     are integers but out of range are flagged in ``bad_index`` (replaced by 0)
     so that the ``input`` check can report them.
     """
-    try:
-        raw = np.asarray(value)
-    except Exception as exc:   # ragged nested lists and the like
-        raise ValueError(f"verify.check(): argument triangles is not an array of indices: "
-                         f"{exc}") from exc
-    if raw.shape in ((0,), (0, 3)):
-        return np.zeros((0, 3), dtype=np.int64), None
-    if raw.ndim != 2 or raw.shape[1] != 3:
-        raise ValueError(f"verify.check(): argument triangles must have shape (M, 3), "
-                         f"got {raw.shape}")
-    kind = raw.dtype.kind
-    if kind == "O":
-        rows = raw.tolist()
-        flat = [x for row in rows for x in row]
-        if all(isinstance(x, numbers.Integral) and not isinstance(x, bool) for x in flat):
-            # Python ints may exceed 64 bits: compare them before any conversion.
-            bad = np.array([[not 0 <= int(x) < n for x in row] for row in rows], dtype=bool)
-            arr = np.array([[int(x) if 0 <= int(x) < n else 0 for x in row] for row in rows],
-                           dtype=np.int64).reshape(-1, 3)
-            return arr, (bad if bad.any() else None)
-        if not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in flat):
-            odd = next(x for x in flat if not isinstance(x, numbers.Real) or isinstance(x, bool))
-            raise ValueError(f"verify.check(): argument triangles must hold integer indices, "
-                             f"got {type(odd).__name__} {odd!r}")
-        raw = np.array([[float(x) for x in row] for row in rows], dtype=np.float64)
-        kind = "f"
-    if kind == "f":
-        integral = np.isfinite(raw) & (raw == np.floor(raw))
-        if not integral.all():
-            row = int(np.argwhere(~integral)[0][0])
-            raise ValueError(f"verify.check(): argument triangles, row {row}: {raw[row].tolist()} "
-                             f"holds a value that is not an integer index")
-    elif kind not in "iu":
-        raise ValueError(f"verify.check(): argument triangles must hold integer indices, "
-                         f"got dtype {raw.dtype}")
-    bad = (raw < 0) | (raw >= n)
-    if bad.any():
-        return np.ascontiguousarray(np.where(bad, 0, raw), dtype=np.int64), bad
-    return np.ascontiguousarray(raw, dtype=np.int64), None
+    return as_simplices(value, n, 3, "triangles")
 
 
 class _Sink:
@@ -246,6 +217,8 @@ class _Sink:
 class _Context:
     """Arrays shared between the checks, computed once."""
 
+    cell, cells = "triangle", "triangles"   # names in messages and certificates
+
     def __init__(self, points, triangles, bad_index, source, orientation, strict):
         self.P = points
         self.T = triangles             # becomes counterclockwise after the orientation check
@@ -276,33 +249,38 @@ class _Context:
 # --------------------------------------------------------------------------- input
 
 def _check_input(ctx, sink, stats):
+    """Shared by 2-D and 3-D: ``ctx.cell`` / ``ctx.cells`` name a simplex and the list."""
     nonfinite = np.flatnonzero(~np.isfinite(ctx.P).all(axis=1))
     sink.many("input", nonfinite, lambda i: (
-        f"point {i} has a non-finite coordinate ({float(ctx.P[i, 0])!r}, {float(ctx.P[i, 1])!r})",
+        f"point {i} has a non-finite coordinate ({', '.join(repr(float(v)) for v in ctx.P[i])})",
         {"points": [int(i)]}, {"points": [ctx.pt(i)]}))
+    width = ctx.T.shape[1]
     if ctx.bad_index is not None:
         raw = np.asarray(ctx.source.triangles)
         rows = np.flatnonzero(ctx.bad_index.any(axis=1))
 
         def out_of_range(t):
             given = [int(v) if float(v) == int(v) else v for v in raw[t].tolist()]
-            wrong = [given[j] for j in range(3) if ctx.bad_index[t, j]]
-            return ((f"triangle {t} {tuple(given)} refers to point"
+            wrong = [given[j] for j in range(width) if ctx.bad_index[t, j]]
+            return ((f"{ctx.cell} {t} {tuple(given)} refers to point"
                     f"{'s' if len(wrong) > 1 else ''} {', '.join(map(str, wrong))}, but point "
                     f"indices run from 0 to {ctx.n - 1}"),
-                    {"triangles": [int(t)]}, {"triangle": given, "points_available": ctx.n})
+                    {ctx.cells: [int(t)]}, {ctx.cell: given, "points_available": ctx.n})
         sink.many("input", rows, out_of_range)
     T = ctx.T
-    repeated = (T[:, 0] == T[:, 1]) | (T[:, 1] == T[:, 2]) | (T[:, 0] == T[:, 2])
+    repeated = np.zeros(ctx.m, dtype=bool)
+    for i in range(width):
+        for j in range(i + 1, width):
+            repeated |= T[:, i] == T[:, j]
     if ctx.bad_index is not None:
         repeated &= ~ctx.bad_index.any(axis=1)
     rows = np.flatnonzero(repeated)
 
     def repeat(t):
-        tri = ctx.tri(t)
-        dup = next(v for v in tri if tri.count(v) > 1)
-        return (f"triangle {t} {tuple(tri)} repeats vertex {dup}",
-                {"triangles": [int(t)], "points": [dup]}, {"triangle": tri})
+        cell = ctx.tri(t)
+        dup = next(v for v in cell if cell.count(v) > 1)
+        return (f"{ctx.cell} {t} {tuple(cell)} repeats vertex {dup}",
+                {ctx.cells: [int(t)], "points": [dup]}, {ctx.cell: cell})
     sink.many("input", rows, repeat)
 
 
