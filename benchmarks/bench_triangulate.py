@@ -295,6 +295,49 @@ def vectorized_table(sizes, side, repeat, seed) -> tuple[str, bool]:
     return "\n".join(lines), met
 
 
+def _family_points(family, n, seed):
+    """The adversarial families of the growth table (about n points each)."""
+    rng = np.random.default_rng(seed)
+    if family == "ulp-cluster":
+        return 1.0 + rng.integers(-64, 65, size=(n, 2)) * 2.0 ** -52
+    if family == "hull-runs":
+        k = n // 5
+        side = np.arange(k, dtype=np.float64)
+        border = np.concatenate([np.column_stack([side, 0 * side]), np.column_stack([0 * side + k, side]),
+                                 np.column_stack([side + 1, 0 * side + k]), np.column_stack([0 * side, side + 1])])
+        return np.concatenate([border, 0.5 + rng.random((n - 4 * k, 2)) * (k - 1)])
+    if family == "huge":
+        return (rng.random((n, 2)) - 0.5) * 2.0 ** 1021
+    if family == "subnormal":
+        return rng.integers(0, 2 ** 20, size=(n, 2)) * 5e-324
+    if family == "rotated-grid":
+        g = _points(n, seed, "grid") - 0.5 * round(n ** 0.5)
+        return np.column_stack([0.6 * g[:, 0] - 0.8 * g[:, 1], 0.8 * g[:, 0] + 0.6 * g[:, 1]])
+    return _points(n, seed, family)
+
+
+GROWTH_FAMILIES = ("uniform", "grid", "rotated-grid", "circle", "ulp-cluster", "hull-runs", "huge", "subnormal")
+
+
+def growth_table(sizes, seed) -> str:
+    """Batches, rounds, flips per point and flip passes of the vectorized build per
+    family and size (counts only: how the parallel schedule grows)."""
+    from triangulate import _common, vectorized
+    lines = ["vectorized build: how rounds and flips grow (counts, not times)",
+             f"{'family':<14}{'points':>9}{'distinct':>10}{'batches':>9}{'rounds':>8}{'flip passes':>13}"
+             f"{'flips/point':>13}", "-" * 76]
+    for family in GROWTH_FAMILIES:
+        for n in sizes:
+            prep = _common.prepare(_family_points(family, n, seed), "delaunay")
+            if _common.all_collinear(prep.xs, prep.ys):
+                continue
+            ranked = np.column_stack([np.asarray(prep.xs), np.asarray(prep.ys)])
+            _, _, st = vectorized.build(ranked)
+            lines.append(f"{family:<14}{n:>9}{len(ranked):>10}{st['batches']:>9}{st['rounds']:>8}"
+                         f"{st['flip_passes']:>13}{st['flips'] / len(ranked):>13.2f}")
+    return "\n".join(lines)
+
+
 # --------------------------------------------------------------------------- structures
 
 def structures_table(n_ops: int) -> str:
@@ -385,6 +428,8 @@ def main(argv=None) -> int:
     parser.add_argument("--vectorized", action="store_true", help="the issue-11 table for method='vectorized'")
     parser.add_argument("--sizes", default="10000,100000,1000000",
                         help="uniform sizes of --vectorized (comma-separated)")
+    parser.add_argument("--growth", action="store_true",
+                        help="rounds and flips of the vectorized build per adversarial family and --sizes")
     parser.add_argument("--family", default="uniform", help=argparse.SUPPRESS)
     parser.add_argument("--child", help=argparse.SUPPRESS)
     try:
@@ -393,12 +438,15 @@ def main(argv=None) -> int:
         return int(exc.code or 0)
     if args.child:
         return _child(args.child, args.points, args.seed, args.family)
-    if args.vectorized:
+    if args.vectorized or args.growth:
         try:
             sizes = [int(float(x)) for x in args.sizes.split(",")]
         except ValueError:
             print("bench_triangulate: --sizes must be comma-separated integers", file=sys.stderr)
             return 2
+        if args.growth:
+            print(growth_table(sizes, args.seed))
+            return 0
         if args.quick:
             sizes, side = [10_000, 100_000], 20_000
         else:
