@@ -112,6 +112,8 @@ def register(subparsers) -> None:
                    help="blocks answered at once, each in a child process (default 1: module:function in-process)")
     q.add_argument("--timeout", type=_positive_float, default=10.0,
                    help="seconds an exec:/ctypes: (or --workers) implementation may take per case (default 10)")
+    q.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="answer the blocks on the Dask cluster of this scheduler (module:function only)")
     q.add_argument("--quiet", action="store_true", help="no progress bar")
     q.set_defaults(func=_cmd_fuzz_predicates)
 
@@ -170,7 +172,8 @@ def _cmd_fuzz_predicates(args) -> int:
     try:
         result = fuzz_predicates(args.impl, args.predicate, cases=args.cases, seed=args.seed,
                                  convention=args.convention, families=families, corpus=args.corpus,
-                                 quiet=args.quiet, workers=args.workers, timeout=args.timeout)
+                                 quiet=args.quiet, workers=args.workers, timeout=args.timeout,
+                                 scheduler=args.scheduler)
     except ValueError as exc:
         return _usage_error(str(exc))
     return result.exit_status

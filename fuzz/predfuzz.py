@@ -147,7 +147,8 @@ def _store_reproducer(corpus_dir, signature, function, exact, args, expected, go
 def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int = 0,
                     convention: str = "shewchuk", families=PREDICATE_FAMILIES, corpus=None,
                     quiet: bool = False, progress: bool | None = None, out=None,
-                    stop_on_mismatch: bool = False, workers: int = 1, timeout: float = 10.0) -> PredicateResult:
+                    stop_on_mismatch: bool = False, workers: int = 1, timeout: float = 10.0,
+                    scheduler: str | None = None) -> PredicateResult:
     """Compare ``impl`` with ``predicates.exact.<predicate>`` on ``cases`` adversarial argument tuples.
 
     Families run in rotation, in blocks of at most 500 cases and small enough
@@ -159,7 +160,9 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
     ``exec:``/``ctypes:`` spec of the conformance gate; those, and every impl
     when ``workers > 1``, are answered a block at a time in child processes,
     ``workers`` blocks at once, each answer within ``timeout`` seconds
-    (``fuzz.predfeed``; the counts do not depend on ``workers``).  Raises
+    (``fuzz.predfeed``; the counts do not depend on ``workers``); with
+    ``scheduler`` (``tcp://HOST:PORT``) on that Dask cluster instead
+    (``fuzz.predcluster``).  Raises
     ``ValueError`` for a bad impl, predicate, convention, family, count,
     worker count or timeout.
     """
@@ -182,7 +185,13 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     if not (isinstance(timeout, (int, float)) and 0 < timeout < math.inf):
         raise ValueError(f"timeout must be a positive number of seconds, got {timeout!r}")
-    adapter = open_adapter(impl, predicate, timeout=timeout) if is_adapter_spec(impl) or workers > 1 else None
+    if scheduler is not None:
+        from .predcluster import ClusterAnswers
+
+        adapter = ClusterAnswers(scheduler, impl)
+        workers = max(workers, adapter.workers)
+    else:
+        adapter = open_adapter(impl, predicate, timeout=timeout) if is_adapter_spec(impl) or workers > 1 else None
     function = BlockAnswers(adapter, predicate) if is_adapter_spec(impl) else resolve_impl(impl)
     exact = _exact(predicate)
     negated = convention == "negated"
@@ -190,7 +199,7 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
     known = set()
     corpus_dir = Path(corpus) if corpus is not None else None
     if corpus_dir is not None:
-        corpus_dir.mkdir(parents=True, exist_ok=True)
+        _corpus.prepare_directory(corpus_dir)   # a file in the way or no write access: exit 2 now
         for _, data in _corpus.load_reproducers(corpus_dir):
             if data.get("kind") == "predicate":
                 known.add((data["impl"], data["predicate"], data["family"], data["mismatch"]))
@@ -234,6 +243,8 @@ def fuzz_predicates(impl: str, predicate: str, *, cases: int = 20000, seed: int 
             if stop_on_mismatch and result.mismatches:
                 break
     result.seconds = time.monotonic() - start
+    if scheduler is not None:
+        adapter.close()
     print(format_predicate_summary(result, families), file=out)
     return result
 

@@ -99,3 +99,25 @@ def test_unreachable_scheduler_is_a_usage_error(tmp_path):
         open_executor(scheduler="tcp://127.0.0.1:9", connect_timeout=0.5)
     with pytest.raises(ExecutorError, match="tcp://"):
         open_executor(scheduler="127.0.0.1:8786")
+
+
+def test_fuzz_predicates_on_the_cluster_counts_what_a_local_run_counts(tmp_path, cluster):
+    from fuzz.predfuzz import fuzz_predicates
+
+    kwargs = {"cases": 1200, "seed": 4, "quiet": True, "progress": False, "out": io.StringIO()}
+    local = fuzz_predicates("predicates.naive:incircle", "incircle", **kwargs)
+    remote = fuzz_predicates("predicates.naive:incircle", "incircle", scheduler=cluster.scheduler_address,
+                             corpus=tmp_path / "remote", **kwargs)
+    assert local.mismatches > 0
+    assert remote.table == local.table and remote.mismatches == local.mismatches
+    assert remote.new_reproducers
+
+
+def test_fuzz_predicates_corpus_that_is_a_file_is_a_usage_error(tmp_path, capsys):
+    import circumspect_cli
+
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert circumspect_cli.main(["fuzz-predicates", "--impl", "predicates:orient2d", "--predicate", "orient2d",
+                                 "--cases", "10", "--corpus", str(blocker)]) == 2
+    assert f"corpus {str(blocker)!r} exists and is not a directory" in capsys.readouterr().err
