@@ -14,6 +14,8 @@ limits, the test mutants (``tests/mutants``) to build broken filters.
 
 from __future__ import annotations
 
+from predicates.exact import DIFFERENCE_FORMS
+
 __all__ = ["EPS", "BOUND_A", "DEGREE", "DIM", "TERMS", "orient2d_terms", "incircle_terms",
            "orient3d_terms", "insphere_terms", "incircle_lifts"]
 
@@ -71,17 +73,14 @@ def insphere_terms(ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez):
     aex, bex, cex, dex = ax - ex, bx - ex, cx - ex, dx - ex
     aey, bey, cey, dey = ay - ey, by - ey, cy - ey, dy - ey
     aez, bez, cez, dez = az - ez, bz - ez, cz - ez, dz - ez
-    ab, bc, cd = aex * bey - bex * aey, bex * cey - cex * bey, cex * dey - dex * cey
-    da, ac, bd = dex * aey - aex * dey, aex * cey - cex * aey, bex * dey - dex * bey
-    abc = aez * bc - bez * ac + cez * ab
-    bcd = bez * cd - cez * bd + dez * bc
-    cda = cez * da + dez * ac + aez * cd
-    dab = dez * ab + aez * bd + bez * da
+    # The determinant in Shewchuk's order of operations: the difference form
+    # that predicates.exact evaluates on integers, here in float.
+    form, _ = DIFFERENCE_FORMS["insphere"]
+    det = form(aex, aey, aez, bex, bey, bez, cex, cey, cez, dex, dey, dez)
     alift = aex * aex + aey * aey + aez * aez
     blift = bex * bex + bey * bey + bez * bez
     clift = cex * cex + cey * cey + cez * cez
     dlift = dex * dex + dey * dey + dez * dez
-    det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
 
     def pair(p, q, r, s):   # |p*q| + |r*s|, the permanent of a 2x2 minor
         return abs(p * q) + abs(r * s)

@@ -401,13 +401,15 @@ def _palette_entries(src, count: int, group: int, predicate: str | None = None) 
 
     When all share one entry, it is half of the time ``predicate``'s own
     underflow boundary, the corner a filter without an underflow guard gets wrong.
-    A fourth mode gives each group an extreme entry, tiny or huge, so that one
-    lift underflows to 0 while another overflows (0 * inf in a bound).
+    The fourth mode, drawn half of the time, gives each group an extreme entry,
+    tiny or huge, so that one lift underflows to 0 while another overflows
+    (0 * inf in a bound).
     """
-    mode = src.integers(0, 3)
-    if mode == 3:
-        extremes = ("zero", "subnormal", -1022, -540, 511, 1000)
-        per = [extremes[src.integers(0, len(extremes) - 1)] for _ in range(-(-count // group))]
+    mode = src.integers(0, 5)
+    if mode >= 3:
+        tiny = ("zero", "subnormal", -1022, -540)[src.integers(0, 3)]
+        huge = 1000 if src.integers(0, 3) == 0 else 511     # 2**511: squares just overflow
+        per = [huge if src.integers(0, 1) else tiny for _ in range(-(-count // group))]
         return [per[i // group] for i in range(count)]
     if mode == 0:
         if predicate is not None and src.integers(0, 1):
