@@ -94,3 +94,30 @@ def two_three_flip(P, T):
         rest = [t for i, t in enumerate(T) if i not in owners]
         return np.array(rest + [positive(P, t) for t in news], dtype=np.int64)
     return None
+
+
+def brute_regular(P, eps_bits=40):
+    """The Delaunay tetrahedralization under the documented tie-break, by brute force: point
+    of lexicographic rank r (0-based, n points) is lifted by eps**(n - r) with a concrete
+    eps = 2**-eps_bits, small enough (cofactors here are below 2**8) that every sign equals the symbolic one for the small
+    integer inputs used here; every tetrahedron whose lifted sphere is empty (Fractions)."""
+    from fractions import Fraction
+
+    n = len(P)
+    ranks = {tuple(p): r for r, p in enumerate(sorted(map(tuple, np.asarray(P).tolist())))}
+    eps = Fraction(1, 2 ** eps_bits)
+
+    def row(i):
+        x, y, z = (Fraction(v) for v in P[i])
+        return [x, y, z, x * x + y * y + z * z + eps ** (n - ranks[tuple(P[i])]), Fraction(1)]
+
+    out = []
+    for t in itertools.combinations(range(n), 4):
+        if volume_sign(P, t) == 0:
+            continue
+        t = positive(P, t)
+        q = [t[1], t[0], t[2], t[3]]          # orient3d(q) > 0
+        if all(oracles.sign(oracles.det([row(i) for i in q] + [row(e)])) <= 0
+               for e in range(n) if e not in t):
+            out.append(t)
+    return np.array(out, dtype=np.int64).reshape(-1, 4)

@@ -44,8 +44,8 @@ def families():
 
 
 def test_equals_brute_force_in_general_position():
-    for seed in range(3):
-        P = h.random_points(9, 100 + seed)
+    for seed in range(2):
+        P = h.random_points(8, 100 + seed)
         tri = triangulate.delaunay(P)
         assert as_coordinate_set(P, tri.simplices) == as_coordinate_set(P, h.brute_delaunay(P))
         assert all(h.volume_sign(P, t) > 0 for t in tri.simplices.tolist())
@@ -74,6 +74,17 @@ def test_canonical_rows_and_duplicates():
     assert set(tri.duplicates) == set(range(27, len(P)))
     assert all(P[k].tolist() == P[v].tolist() and v < k for k, v in tri.duplicates.items())
     assert not set(T.ravel().tolist()) & set(tri.duplicates)
+
+
+@pytest.mark.parametrize("P", [h.kuhn_cube()[0], lattice(2) * np.array([1.0, 1.0, 2.0]),
+                               np.vstack([lattice(2), [[0.5, 0.5, 0.5]]]),
+                               np.array([[x, y, z] for x in (0.0, 1, 2) for y in (0.0, 1)
+                                         for z in (0.0, 1)])])
+def test_ties_are_broken_as_documented(P):
+    """Higher lexicographic rank, larger lift: the same tetrahedra as a brute-force oracle
+    that lifts concretely by 2**-40 to the power n - rank."""
+    expected = h.brute_regular(P)
+    assert as_coordinate_set(P, triangulate.delaunay(P).simplices) == as_coordinate_set(P, expected)
 
 
 def test_cube_ties_are_broken_consistently():

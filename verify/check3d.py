@@ -93,28 +93,27 @@ _INSPHERE_MEANING = {1: "e lies strictly inside the sphere through a, b, c, d",
                      0: "e lies exactly on the sphere through a, b, c, d"}
 
 
-def orient3d_certificate(points, indices, roles=("a", "b", "c", "d"), meaning=None) -> dict:
-    """Exact orient3d (Shewchuk's sign) of four rows of ``points``."""
+def _certificate(predicate, det_of, meanings, points, indices, roles) -> dict:
     pts = [points[int(i)] for i in indices]
-    det = _exact.orient3d_det(*[float(v) for p in pts for v in p[:3]])
+    det = det_of(*[float(v) for p in pts for v in p[:3]])
     sign = _sign(det[0])
     text = fraction_text(det)
-    return {"predicate": "orient3d", "arguments": list(roles),
+    return {"predicate": predicate, "arguments": list(roles),
             "points": [point3_record(i, p, r) for i, p, r in zip(indices, pts, roles)],
-            "sign": sign, "determinant": text,
-            "meaning": (meaning or _ORIENT3_MEANING)[sign], "determinant_approx": approximate(text)}
+            "sign": sign, "determinant": text, "meaning": meanings[sign],
+            "determinant_approx": approximate(text)}
+
+
+def orient3d_certificate(points, indices, roles=("a", "b", "c", "d"), meaning=None) -> dict:
+    """Exact orient3d (Shewchuk's sign) of four rows of ``points``; ``meaning`` maps a sign
+    to its reading (default: the volume of tetrahedron a, b, c, d)."""
+    return _certificate("orient3d", _exact.orient3d_det, meaning or _ORIENT3_MEANING, points,
+                        indices, roles)
 
 
 def insphere_certificate(points, indices, roles=("a", "b", "c", "d", "e")) -> dict:
     """Exact insphere of five rows of ``points`` (orient3d(a, b, c, d) > 0)."""
-    pts = [points[int(i)] for i in indices]
-    det = _exact.insphere_det(*[float(v) for p in pts for v in p[:3]])
-    sign = _sign(det[0])
-    text = fraction_text(det)
-    return {"predicate": "insphere", "arguments": list(roles),
-            "points": [point3_record(i, p, r) for i, p, r in zip(indices, pts, roles)],
-            "sign": sign, "determinant": text, "meaning": _INSPHERE_MEANING[sign],
-            "determinant_approx": approximate(text)}
+    return _certificate("insphere", _exact.insphere_det, _INSPHERE_MEANING, points, indices, roles)
 
 
 # --------------------------------------------------------------------------- entry point
