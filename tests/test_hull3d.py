@@ -127,6 +127,8 @@ def test_empty_facets_and_bad_arguments():
     assert verify.check_hull(flat, np.zeros((0, 3), dtype=np.int64)).ok
     solid = np.vstack([flat, [[0, 0, 1.0]]])
     assert verify.check_hull(solid, np.zeros((0, 3), dtype=np.int64)).failed_checks == ["coverage"]
+    r = verify.check_hull(flat, [[0, 1, 2], [0, 2, 1]], orientation="any")
+    assert r.failed_checks == ["orientation"] and "do not span 3 dimensions" in r.failures[0].message
     with pytest.raises(ValueError, match="orientation"):
         verify.check_hull(flat, [[0, 1, 2]], orientation="up")
     with pytest.raises(ValueError, match="facets"):

@@ -391,13 +391,15 @@ def check_hull(points, facets=None, *, orientation: str = "outward", failure_cap
 
 def _reference_signs(P, F):
     """Per facet, the exact side (+1 inner, as for an outward facet) of some point off its
-    line/plane, or 0 when every point is on it."""
+    line/plane, or 0 when every point is on it (the points do not span the full dimension).
+
+    A few extreme points decide almost every facet; the rest are tested against a set of
+    affinely independent points, one of which is off any line or plane."""
+    from .check3d import affine_witness
+
     m, dim = F.shape
     n = P.shape[0]
     out = np.zeros(m, dtype=np.int8)
-    cand = np.unique(np.concatenate([np.argmin(P, axis=0), np.argmax(P, axis=0),
-                                     np.linspace(0, n - 1, min(n, 16)).astype(np.int64)]))
-    todo = np.arange(m)
     cols = [F[:, j] for j in range(dim)]
 
     def sign(rows, q):
@@ -405,16 +407,18 @@ def _reference_signs(P, F):
             return predicates.orient2d_signs(P[cols[0][rows]], P[cols[1][rows]], P[q])
         return _o3(P, cols[0][rows], cols[1][rows], cols[2][rows], q)
 
-    for q in list(cand) + list(range(n)):
+    cand = np.unique(np.concatenate([np.argmin(P, axis=0), np.argmax(P, axis=0),
+                                     np.linspace(0, n - 1, min(n, 16)).astype(np.int64)]))
+    witness = affine_witness(np.pad(P, ((0, 0), (0, 3 - dim)))) if dim == 3 else \
+        affine_witness(np.pad(P, ((0, 0), (0, 1))))[:3]
+    todo = np.arange(m)
+    for q in list(cand) + list(witness):
         if todo.size == 0:
             break
         s = sign(todo, np.full(todo.size, q))
         hit = s != 0
         out[todo[hit]] = s[hit]
         todo = todo[~hit]
-        if q == cand[-1] and todo.size > 64:
-            # Few facets left unresolved by the candidates: brute force them point by point.
-            pass
     return out
 
 
@@ -439,6 +443,14 @@ def _orient_facets(P, F, orientation, sink, state):
         # Outward for 3-D triangles means a point inside has orient3d > 0; for 2-D edges
         # (counterclockwise polygon), a point inside has orient2d > 0.
         s = _reference_signs(P, F)
+        flat = np.flatnonzero(s == 0)
+        sink.many("orientation", flat, lambda t: (
+            f"facet {t} {tuple(int(v) for v in F[t])}: every point lies on its "
+            f"{'line' if dim == 2 else 'plane'}, so the points do not span {dim} dimensions and "
+            f"have no hull facets",
+            {"facets": [int(t)]}, {"facet": [int(v) for v in F[t]]}))
+        if flat.size:
+            return
         flip = s < 0
         F = F.copy()
         F[flip] = F[flip][:, ::-1]
