@@ -620,9 +620,16 @@ def _flip_all(mesh, dirty, pend, ploc):
             break
         mesh.flip_passes += 1
         e, t, u = e.take(bad), t.take(bad), u.take(bad)
-        np.maximum.at(best, t, e)
-        np.maximum.at(best, u, e)
+        # Each triangle keeps one of its illegal edges; an edge flips when both of its
+        # triangles kept it, so no triangle is in two flips.  Written in increasing
+        # edge order, so (as numpy assigns in order) each keeps its largest and the
+        # largest illegal edge always flips; should nothing flip, maximum.at decides.
+        best[np.column_stack([t, u]).ravel()] = np.repeat(e, 2)
         sel = (best.take(t) == e) & (best.take(u) == e)
+        if not sel.any():
+            np.maximum.at(best, t, e)
+            np.maximum.at(best, u, e)
+            sel = (best.take(t) == e) & (best.take(u) == e)
         best[t] = -1
         best[u] = -1
         later = e[~sel]
@@ -639,7 +646,7 @@ def _flip_all(mesh, dirty, pend, ploc):
             mark = mesh.mark
             mark[t] = 2 * u
             mark[u] = 2 * t + 1
-            tag = mark[ploc]
+            tag = mark.take(ploc)
             moving = np.flatnonzero(tag >= 0)
             if moving.size:
                 tt = ploc[moving]
