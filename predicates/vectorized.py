@@ -371,19 +371,31 @@ def _filter_chunk(filter_rows, blocks, factor, work=None):
     return det, decided
 
 
+def _in_chunks(m, decide):
+    """Run ``decide(start, stop) -> (det, decided)`` over chunks of ``m`` rows; return the
+    int8 signs of ``det`` (0 where undecided) and ``decided`` for all rows."""
+    signs = np.zeros(m, dtype=np.int8)
+    decided = np.zeros(m, dtype=bool)
+    for start in range(0, m, CHUNK_ROWS):
+        stop = min(start + CHUNK_ROWS, m)
+        det, ok = decide(start, stop)
+        signs[start:stop] = np.where(ok, np.sign(det), 0.0)
+        decided[start:stop] = ok
+    return signs, decided
+
+
 def _scaled_filter(name, block):
-    """Second float pass on ``block`` (M, k * dim) scaled row by row: ``(signs, decided)``."""
+    """Float pass on ``block`` (M, k * dim) scaled row by row so that its largest
+    |coordinate| is below 1: ``(signs, decided, scaled)`` (see SCALED_MIN)."""
     exponent = np.frexp(np.abs(block).max(axis=1))[1]
     scaled = np.ldexp(block, -exponent[:, None])
-    signs = np.zeros(block.shape[0], dtype=np.int8)
-    decided = np.zeros(block.shape[0], dtype=bool)
-    for start in range(0, block.shape[0], CHUNK_ROWS):
-        stop = min(start + CHUNK_ROWS, block.shape[0])
+
+    def decide(start, stop):
         det, ok = _FILTERS[name]([scaled[start:stop, j] for j in range(block.shape[1])], scaled=True)
         ok &= np.abs(det) > SCALED_MIN
-        np.sign(det, out=det)
-        signs[start:stop] = np.where(ok, det, 0.0)
-        decided[start:stop] = ok
+        return det, ok
+
+    signs, decided = _in_chunks(block.shape[0], decide)
     return signs, decided, scaled
 
 
@@ -412,8 +424,7 @@ def _largest_monomial(form, points):
     """Per row, the exponent of the largest monomial of ``form`` in the float differences
     of ``points`` (M, k, dim) to their last point (an estimate within a few bits)."""
     diffs = (points[:, :-1, :] - points[:, -1:, :]).reshape(points.shape[0], -1)
-    mantissa, exponent = np.frexp(diffs)
-    exponent = np.where(mantissa != 0, exponent.astype(np.int64), _NO_EXPONENT)
+    exponent = _WideFloat.of(diffs).e
     return form(*[_Tropical(exponent[:, j]) for j in range(diffs.shape[1])]).e
 
 
@@ -458,22 +469,16 @@ def _monomial_filter(name, block):
     scaled = np.ldexp(swapped, shift[:, None])
     exact = np.all(np.ldexp(scaled, -shift[:, None]) == swapped, axis=1)
     m = block.shape[0]
-    signs = np.zeros(m, dtype=np.int8)
-    decided = np.zeros(m, dtype=bool)
-    for start in range(0, m, CHUNK_ROWS):
-        stop = min(start + CHUNK_ROWS, m)
+    def decide(start, stop):
         det, ok = _WIDE_FILTERS[name]([scaled[start:stop, j] for j in range(block.shape[1])])
-        ok &= exact[start:stop]
-        np.sign(det, out=det)
-        signs[start:stop] = np.where(ok, det, 0.0).astype(np.int8) * flip[start:stop]
-        decided[start:stop] = ok
+        return det, ok & exact[start:stop]
+
+    signs, decided = _in_chunks(m, decide)
+    signs *= flip
     return signs, decided
 
 
 # --------------------------------------------------------------------------- unbounded exponents
-
-_ZERO_EXPONENT = -(1 << 40)    # the exponent given to 0: far below any real one
-
 
 class _WideFloat:
     """Arrays of binary64 significands with int64 exponents: ``m * 2**e``, |m| in
@@ -493,12 +498,12 @@ class _WideFloat:
     @classmethod
     def of(cls, x):
         m, e = np.frexp(x)
-        return cls(m, np.where(m != 0, e.astype(np.int64), _ZERO_EXPONENT))
+        return cls(m, np.where(m != 0, e.astype(np.int64), _NO_EXPONENT))
 
     @staticmethod
     def _normal(m, e):
         f, k = np.frexp(m)
-        return _WideFloat(f, np.where(f != 0, e + k, _ZERO_EXPONENT))
+        return _WideFloat(f, np.where(f != 0, e + k, _NO_EXPONENT))
 
     def __mul__(self, other):
         other = other if isinstance(other, _WideFloat) else _WideFloat.of(np.float64(other))
@@ -539,14 +544,12 @@ def _wide_float_filter(name, block):
     ``|det| > bound`` exactly); the inputs are finite, so nothing here is inf or NaN.
     """
     swapped, flip, _ = _best_base(name, block)
-    signs = np.zeros(block.shape[0], dtype=np.int8)
-    decided = np.zeros(block.shape[0], dtype=bool)
-    for start in range(0, block.shape[0], CHUNK_ROWS):
-        stop = min(start + CHUNK_ROWS, block.shape[0])
+    def decide(start, stop):
         det, bound = _WIDE_TERMS[name](*[_WideFloat.of(swapped[start:stop, j]) for j in range(block.shape[1])])
-        ok = (abs(det) - bound).m > 0
-        signs[start:stop] = np.where(ok, np.sign(det.m), 0.0).astype(np.int8) * flip[start:stop]
-        decided[start:stop] = ok
+        return det.m, (abs(det) - bound).m > 0
+
+    signs, decided = _in_chunks(block.shape[0], decide)
+    signs *= flip
     return signs, decided
 
 
