@@ -389,10 +389,10 @@ CLIFF_ARITY = {"orient2d": (2, 3), "incircle": (2, 4), "orient3d": (3, 4), "insp
 WIDE_TARGET_US = {"orient2d": 1.0, "incircle": 2.0}
 
 
-def wide_rows(rng, n, width):
-    """Coordinates +-[1, 2) * 2**e, e drawn independently and uniformly from [-300, 300]."""
+def wide_rows(rng, n, width, span=300):
+    """Coordinates +-[1, 2) * 2**e, e drawn independently and uniformly from [-span, span]."""
     mantissa = rng.uniform(1.0, 2.0, (n, width)) * rng.choice([-1.0, 1.0], (n, width))
-    return np.ldexp(mantissa, rng.integers(-300, 301, (n, width)))
+    return np.ldexp(mantissa, rng.integers(-span, span + 1, (n, width)))
 
 
 def peak_beyond_inputs(function, *arrays) -> float:
@@ -412,7 +412,8 @@ def bench_cliffs(args, rng, failures):
         fn = getattr(predicates, f"{predicate}_signs")
         unit = rng.random((n, dim * k))
         cases = {"unit": unit, "x 2**700": np.ldexp(unit, 700), "x 2**-700": np.ldexp(unit, -700),
-                 "wide exponents": wide_rows(rng, n, dim * k)}
+                 "wide exponents": wide_rows(rng, n, dim * k),
+                 "exponents +-1000": wide_rows(rng, n, dim * k, 1000)}
         inputs = {case: columns(table, dim) for case, table in cases.items()}
         times = interleaved(args.repeat, {case: functools.partial(fn, *pts) for case, pts in inputs.items()})
         unit_us = times["unit"] / n * 1e6
@@ -423,6 +424,8 @@ def bench_cliffs(args, rng, failures):
             ratio = us / unit_us
             if case == "unit":
                 target, ok = "-", True
+            elif case == "exponents +-1000":
+                target, ok = "report", True
             elif case == "wide exponents":
                 limit = WIDE_TARGET_US.get(predicate)
                 target = f"<= {limit} us" if limit else "report"
