@@ -64,7 +64,7 @@ def test_frozen_scipy_failures(path):
 
 def test_frozen_data_covers_several_checks():
     checks = {c for p in FROZEN for c in json.loads(p.read_text())["checks"]}
-    assert {"orientation", "edges", "delaunay", "coverage", "exception"} <= checks
+    assert {"orientation", "edges", "hull", "delaunay", "coverage", "exception"} <= checks
 
 
 def test_campaigns_store_shrink_and_replay(tmp_path):
