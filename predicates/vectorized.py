@@ -8,10 +8,10 @@ Stages (each vectorized; no Python loop per element):
 
 ``A``       the float filter of the scalar predicates, run over chunks of rows
             so that temporaries stay in cache and peak memory stays bounded;
-            a chunk far from unit scale is first multiplied by a power of two
-            (large or tiny coordinates cost nearly what unit ones do);
-``A2``      the filter again on the rows A left, where A may have over- or
-            underflowed: each row scaled exactly by a power of two that brings
+``A2``      the filter where A may over- or underflow: a chunk far from unit
+            scale is multiplied by a power of two before its only filter pass
+            (large or tiny coordinates cost nearly what unit ones do); on the
+            rows A left, each row scaled exactly by a power of two that brings
             its largest monomial near 1, its base point chosen against
             cancellation; each row scaled so its largest coordinate is below 1;
             for rows spanning many binades, the filter in an arithmetic with
