@@ -47,7 +47,7 @@ from predicates import exact as _exact
 
 from ._simplices import as_simplices, match_faces
 from .certificates import approximate, fraction_text
-from .checker import _check_input, run_layers
+from .checker import _check_input, report_missing, run_layers
 from .report import Report
 
 __all__ = ["check3d", "insphere_certificate", "orient3d_certificate", "point3_record"]
@@ -394,19 +394,7 @@ def _check_coverage(ctx, sink, stats):
         ctx.missing = unused[~covered[unused]]
     stats["unused_points"] = int(unused.size)
     stats["duplicate_points"] = int(unused.size - ctx.missing.size)
-    coplanar = ctx.source.coplanar
-
-    def missing(i):
-        i = int(i)
-        note, cert = "", {"points": [ctx.pt(i)]}
-        if i in coplanar:
-            simplex, vertex = coplanar[i]
-            note = (f"; scipy's Delaunay lists it as coplanar (nearest vertex {vertex}, "
-                    f"simplex {simplex})")
-            cert["scipy_coplanar"] = {"nearest_simplex": simplex, "nearest_vertex": vertex}
-        return ((f"point {i} {tuple(float(v) for v in P[i])} is not a vertex of any tetrahedron "
-                 f"and is not an exact duplicate of one{note}"), {"points": [i]}, cert)
-    sink.many("coverage", ctx.missing, missing)
+    report_missing(ctx, sink)
 
 
 def affine_witness(P):

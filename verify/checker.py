@@ -659,6 +659,11 @@ def _check_coverage(ctx, sink, stats):
         ctx.missing = unused[~is_dup]
     stats["unused_points"] = int(unused.size)
     stats["duplicate_points"] = int(duplicates.size)
+    report_missing(ctx, sink)
+
+
+def report_missing(ctx, sink):
+    """``coverage`` failures for ``ctx.missing`` (2-D and 3-D), naming scipy's coplanar records."""
     coplanar = ctx.source.coplanar
 
     def missing(i):
@@ -669,8 +674,9 @@ def _check_coverage(ctx, sink, stats):
             note = (f"; scipy's Delaunay lists it as coplanar (nearest vertex {vertex}, "
                     f"simplex {simplex})")
             cert["scipy_coplanar"] = {"nearest_simplex": simplex, "nearest_vertex": vertex}
-        return ((f"point {i} ({float(P[i, 0])!r}, {float(P[i, 1])!r}) is not a vertex of any triangle and is not "
-                f"an exact duplicate of one{note}"), {"points": [i]}, cert)
+        coords = ", ".join(repr(float(v)) for v in ctx.P[i])
+        return ((f"point {i} ({coords}) is not a vertex of any {ctx.cell} and is not "
+                 f"an exact duplicate of one{note}"), {"points": [i]}, cert)
     sink.many("coverage", ctx.missing, missing)
 
 
