@@ -96,18 +96,20 @@ def parse_args(argv):
 
 # --------------------------------------------------------------------------- measuring
 
-def interleaved(repeat: int, thunks: dict) -> dict:
+def interleaved(repeat: int, thunks: dict, clock=time.perf_counter) -> dict:
     """Best seconds of each zero-argument callable, run in alternating rounds.
 
     Alternating (a, b, a, b, ...) rather than (a, a, ..., b, b, ...) keeps a
     change in machine load from landing on one side of a ratio only.
+    ``clock=time.process_time`` counts this process's CPU time only, which
+    other processes on shared cores disturb far less than wall time.
     """
     best = dict.fromkeys(thunks, float("inf"))
     for _ in range(repeat):
         for name, thunk in thunks.items():
-            start = time.perf_counter()
+            start = clock()
             thunk()
-            best[name] = min(best[name], time.perf_counter() - start)
+            best[name] = min(best[name], clock() - start)
     return best
 
 
@@ -415,7 +417,8 @@ def bench_cliffs(args, rng, failures):
                  "wide exponents": wide_rows(rng, n, dim * k),
                  "exponents +-1000": wide_rows(rng, n, dim * k, 1000)}
         inputs = {case: columns(table, dim) for case, table in cases.items()}
-        times = interleaved(args.repeat, {case: functools.partial(fn, *pts) for case, pts in inputs.items()})
+        times = interleaved(max(args.repeat, 3), {case: functools.partial(fn, *pts) for case, pts in inputs.items()},
+                            clock=time.process_time)
         unit_us = times["unit"] / n * 1e6
         for case, pts in inputs.items():
             stats = predicates.StageStats()
@@ -451,8 +454,8 @@ def bench_cliffs(args, rng, failures):
     ok = ratio <= 1.5
     if not ok:
         failures.append(f"[4] orient2d memory on collinear rows: {ratio:.2f}x the inputs")
-    print_table("[4] vectorized cliffs: microseconds per row, ratio against the same predicate's unit-scale "
-                "rows (stages A/A2/B/exact)",
+    print_table("[4] vectorized cliffs: CPU microseconds per row (time.process_time, best of "
+                f"{max(args.repeat, 3)}), ratio against the same predicate's unit-scale rows (stages A/A2/B/exact)",
                 ["predicate", "case", "rows", "us/row", "vs unit", "target", "result", "stages"], rows)
     print_table("[4] peak memory of orient2d_signs on exactly collinear rows (tracemalloc; one run, "
                 "traced, so slower than untraced)",
