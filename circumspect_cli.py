@@ -3,14 +3,16 @@
 Each package that has a ``cli`` module exposes ``register(subparsers)``, which
 adds its subcommands and sets ``func`` on each; ``func(args)`` returns the exit
 status.  Exit statuses across the suite: 0 success or valid, 1 a failure or
-mismatch found, 2 unusable input or a usage error.
+mismatch found, 2 unusable input or a usage error, 130/143 stopped by SIGINT/SIGTERM.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 
 _PACKAGES = ("predicates", "triangulate", "verify", "fuzz")
 
@@ -52,7 +54,30 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    return int(args.func(args) or 0)
+    # Any subcommand stopped by Ctrl-C or SIGTERM ends with one line and 130/143, never a
+    # traceback (campaigns handle both themselves: they store what they found first).
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminated)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print(f"circumspect {args.command}: interrupted (SIGINT)", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print(f"circumspect {args.command}: terminated (SIGTERM)", file=sys.stderr)
+        return 143
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+class _Terminated(BaseException):
+    """SIGTERM arrived (raised by the handler, like KeyboardInterrupt for SIGINT)."""
+
+
+def _terminated(signum, frame):
+    raise _Terminated
 
 
 if __name__ == "__main__":

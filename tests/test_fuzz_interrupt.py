@@ -52,6 +52,18 @@ def _wait_for_progress(proc, corpus: Path, cases: int, limit: float = 60.0) -> N
         time.sleep(0.02)
 
 
+def _wait_for_handler(proc, signum, limit: float = 60.0) -> None:
+    """Wait until ``proc`` catches ``signum`` (its SigCgt mask in /proc), i.e. it is past start-up."""
+    deadline = time.monotonic() + limit
+    while True:
+        with open(f"/proc/{proc.pid}/status") as handle:
+            caught = next(int(line.split()[1], 16) for line in handle if line.startswith("SigCgt:"))
+        if caught >> (int(signum) - 1) & 1:
+            return
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.02)
+
+
 def _table_rows(text: str) -> list[str]:
     lines = text.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith("family "))
@@ -208,3 +220,18 @@ def test_storage_failure_mid_campaign_stops_with_status_2(tmp_path, monkeypatch)
     assert result.cases_run < 80
     (path, data), = K.load_reproducers(tmp_path)   # what was stored before the failure is whole
     assert data["shrunk"] is False
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the signal mask from /proc")
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_other_subcommands_stop_with_130_or_143_and_no_traceback(signum, status):
+    # A long predicate fuzzing run (no handler of its own): the entry point turns the signal
+    # into one line and the status.
+    proc = _start("fuzz-predicates", "--impl", "predicates:orient2d", "--predicate", "orient2d",
+                  "--cases", "100000000", "--quiet")
+    _wait_for_handler(proc, signal.SIGTERM)   # installed by the entry point just before the subcommand
+    proc.send_signal(signum)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == status
+    assert "Traceback" not in err
+    assert f"circumspect fuzz-predicates: {'interrupted' if status == 130 else 'terminated'}" in err
