@@ -77,8 +77,9 @@ def register(subparsers) -> None:
                         help="sign convention of --impl (default: shewchuk)")
     parser.add_argument("--predicate", action="append", choices=conformance.PREDICATES, metavar="NAME",
                         help="only this predicate (repeatable; one of %(choices)s)")
-    parser.add_argument("--family", action="append", choices=conformance.FAMILIES, metavar="NAME",
-                        help="only this family (repeatable; one of %(choices)s)")
+    # Not argparse choices: the corpus decides which families exist (select_cases names them).
+    parser.add_argument("--family", action="append", metavar="NAME",
+                        help=f"only this family (repeatable; the shipped corpus has {', '.join(conformance.FAMILIES)})")
     parser.add_argument("--format", choices=("text", "json"), default="text", help="output format")
     parser.add_argument("--corpus", metavar="PATH", help="corpus file (default: the shipped corpus)")
     parser.add_argument("--show", type=_non_negative, default=5, metavar="N",

@@ -49,8 +49,9 @@ __all__ = [
 PREDICATES = ("orient2d", "incircle", "orient3d", "insphere")
 ARITY = {"orient2d": 6, "incircle": 8, "orient3d": 12, "insphere": 15}
 DIM = {"orient2d": 2, "incircle": 2, "orient3d": 3, "insphere": 3}
+# The families of the shipped corpus, for help texts; the corpus file is what counts.
 FAMILIES = ("near_collinear", "near_cocircular", "near_coplanar", "near_cospherical", "ulp_grid",
-            "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent")
+            "exact_degenerate", "subnormal", "near_overflow", "mixed_exponent", "exponent_palette", "filter_edge")
 MISMATCH_KINDS = ("wrong_sign", "non_finite", "bad_return", "exception", "malformed", "missing", "crash",
                   "timeout")
 # Kinds that mean the implementation died or hung rather than answered wrongly.

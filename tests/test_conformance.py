@@ -347,7 +347,7 @@ def test_mismatch_kinds(impl_module):
     (["--impl", "conftest_broken_import:orient2d"], "RuntimeError"),
     (["--convention", "negated"], "--impl only"),
     (["--family", "near_cocircular", "--predicate", "orient2d"], "no corpus case"),
-    (["--family", "no_such_family"], "invalid choice"),
+    (["--family", "no_such_family"], "no case of family"),
     (["--show", "-1"], "must be 0 or more"),
 ])
 def test_usage_errors_exit_2(impl_module, argv, fragment):

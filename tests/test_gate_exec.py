@@ -8,6 +8,7 @@ every expected mismatch set is known before the gate runs.
 from __future__ import annotations
 
 import json
+import sys
 import textwrap
 import time
 
@@ -40,8 +41,7 @@ for i, line in enumerate(sys.stdin):
 
 def server(tmp_path, name, fault="", flush=True, oracle="oracles"):
     """A serving script; its answers come from ``oracle`` (tests/oracles.py: quick to import)."""
-    import sys as _sys
-    body = SERVER.format(path=[p for p in _sys.path if p], fault=fault, oracle=oracle,
+    body = SERVER.format(path=[p for p in sys.path if p], fault=fault, oracle=oracle,
                          flush="sys.stdout.flush()" if flush else "pass")
     return python_program(tmp_path, name, body)
 
@@ -147,7 +147,6 @@ def FAULT(i, name, x):
 
 
 def test_serve_module_passes_the_gate_and_speaks_the_protocol(small_cases):
-    import sys
     result = gate(small_cases, f"exec:{sys.executable} -m predicates.gate.serve predicates")
     assert result.ok and result.paths == ("exec",)
 
@@ -160,6 +159,8 @@ def test_serve_module_passes_the_gate_and_speaks_the_protocol(small_cases):
     ("ctypes:libm.so.6:orient2d", "no symbol"),
     ("ctypes:libm.so.6:cos", "cannot tell which predicate"),
     ("ctypes:nolibrary", "expected ctypes:LIBRARY:SYMBOL"),
+    (f"exec:{sys.executable} -c 'import no_such_module_xyz'", "fails on empty input (status 1)"),
+    (f"exec:{sys.executable} -m predicates.gate.serve no_such_module_xyz:orient2d", "fails on empty input"),
 ])
 def test_unusable_implementations_exit_2(spec, fragment):
     status, out, err = run_cli("conformance", "--impl", spec, "--predicate", "orient2d")

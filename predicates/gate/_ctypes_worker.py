@@ -1,8 +1,8 @@
 """Child process of the ``ctypes:`` adapter: the gate's line protocol over a shared library function.
 
-Run as ``python _ctypes_worker.py LIBRARY SYMBOL PREDICATE`` (or ``--probe
-LIBRARY SYMBOL`` to check that both load, exit status 2 and a message if
-not).  Deliberately imports nothing of circumspect, so it starts in
+Run as ``python _ctypes_worker.py LIBRARY SYMBOL PREDICATE``; it exits with
+status 1 and a message when the library or the symbol cannot be loaded, so an
+empty input checks both (the adapter's probe).  Deliberately imports nothing of circumspect, so it starts in
 milliseconds.  Each answer is written before the next request is computed,
 so when the library crashes or hangs the gate knows which case did it.
 """
@@ -54,7 +54,4 @@ def serve(function, predicate):
 
 
 if __name__ == "__main__":
-    if sys.argv[1:2] == ["--probe"]:
-        load(*sys.argv[2:4])
-    else:
-        serve(load(sys.argv[1], sys.argv[2]), sys.argv[3])
+    serve(load(sys.argv[1], sys.argv[2]), sys.argv[3])

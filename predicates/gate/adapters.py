@@ -27,7 +27,9 @@ request.  A case gets no answer when the program dies (``crash``), stays
 silent for ``timeout`` seconds (``timeout``; for the first case of a run
 that includes the program's start), writes a line that is not a
 number (``malformed``), or exits normally before answering (``missing``);
-after each of these the program is restarted on the following cases.
+after each of these the program is restarted on the following cases.  A
+program that fails on empty input (no request at all) is unusable instead:
+``open_implementation`` raises, and the gate exits 2.
 """
 
 from __future__ import annotations
@@ -192,6 +194,33 @@ class ExecAdapter(Adapter):
     def reproducer(self, case) -> str:
         return f"printf '%s\\n' '{request_line(case.predicate, case.coords)}' | {shlex.join(self.argv)}"
 
+    def probe(self) -> "ExecAdapter":
+        """Start the program on empty input: it must exit with status 0 (or keep running).
+
+        A program that cannot start (missing module, library or symbol, bad
+        arguments) would otherwise be restarted, and blamed, case after case;
+        this makes it an :class:`ImplementationError` (exit 2) instead.
+        Returns ``self``.
+        """
+        with tempfile.TemporaryFile() as errors:
+            try:
+                proc = subprocess.Popen(self.argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                        stderr=errors, start_new_session=True, env=self.env)
+            except OSError as exc:
+                raise ImplementationError(f"--impl {self.name!r}: cannot start {self.argv[0]!r}: {exc}") from exc
+            try:
+                status = proc.wait(timeout=max(self.timeout, 5.0))
+            except subprocess.TimeoutExpired:
+                return self    # it did not exit at end of input; the run will tell the rest
+            finally:
+                _end(proc)
+            if status != 0:
+                errors.seek(0)
+                lines = errors.read().decode("utf-8", "replace").strip().splitlines()
+                reason = lines[-1] if lines else f"exit status {status}"
+                raise ImplementationError(f"--impl {self.name!r}: fails on empty input (status {status}): {reason}")
+        return self
+
     # -- one run of the program ------------------------------------------------------------
 
     def _stream(self, lines: list[bytes], deadline: float | None):
@@ -297,7 +326,8 @@ def _end(proc) -> None:
     """Stop a child and everything it started (its own session), then reap it."""
     for stream in (proc.stdin, proc.stdout):
         try:
-            stream.close()
+            if stream is not None:
+                stream.close()
         except OSError:
             pass
     if proc.poll() is None:
@@ -371,7 +401,7 @@ def open_implementation(spec: str, *, predicates=None, timeout: float = 10.0,
         if shutil.which(argv[0]) is None:
             raise ImplementationError(f"--impl {spec!r}: no executable {argv[0]!r} (not a file, not on PATH)")
         return ExecAdapter(argv, spec, timeout=timeout, overall_timeout=overall_timeout,
-                           predicates=chosen or PREDICATES)
+                           predicates=chosen or PREDICATES).probe()
     if spec.startswith("ctypes:"):
         library, sep, symbol = spec[7:].rpartition(":")
         if not sep or not library or not symbol:
@@ -379,8 +409,8 @@ def open_implementation(spec: str, *, predicates=None, timeout: float = 10.0,
         if chosen and len(chosen) != 1:
             raise ImplementationError(f"--impl {spec!r}: a ctypes symbol computes one predicate, got {list(chosen)}")
         predicate = chosen[0] if chosen else infer_predicate(spec, symbol)
-        _probe_library(spec, library, symbol)
-        return CtypesAdapter(library, symbol, predicate, spec, timeout=timeout, overall_timeout=overall_timeout)
+        return CtypesAdapter(library, symbol, predicate, spec, timeout=timeout,
+                             overall_timeout=overall_timeout).probe()
     if spec.count(":") != 1 or not all(spec.split(":")):
         raise ImplementationError(f"--impl {spec!r}: expected module:function, "
                                   f"e.g. pyrobust_predicates:orient2d (or exec:COMMAND, ctypes:LIB:SYMBOL)")
@@ -392,7 +422,7 @@ def open_implementation(spec: str, *, predicates=None, timeout: float = 10.0,
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
         argv = [sys.executable, "-m", "predicates.gate.serve", *(f"{p}={spec}" for p in predicate)]
         return ExecAdapter(argv, spec, timeout=timeout, overall_timeout=overall_timeout, predicates=predicate,
-                           env=env)
+                           env=env).probe()
     return CallableAdapter({p: function for p in predicate}, spec, module_name, attr_path)
 
 
@@ -410,15 +440,3 @@ def _import_callable(spec, module_name, attr_path):
     if not callable(target):
         raise ImplementationError(f"--impl {spec!r}: {attr_path!r} is a {type(target).__name__}, not callable")
     return target
-
-
-def _probe_library(spec: str, library: str, symbol: str) -> None:
-    """Load the library and find the symbol in a child process (a loader crash stays there)."""
-    try:
-        done = subprocess.run([sys.executable, "-I", "-S", str(WORKER), "--probe", library, symbol],
-                              capture_output=True, text=True, timeout=60)
-    except subprocess.TimeoutExpired as exc:
-        raise ImplementationError(f"--impl {spec!r}: loading {library!r} did not finish in 60 s") from exc
-    if done.returncode != 0:
-        reason = done.stderr.strip().splitlines()[-1] if done.stderr.strip() else f"status {done.returncode}"
-        raise ImplementationError(f"--impl {spec!r}: {reason}")
