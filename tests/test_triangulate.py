@@ -220,7 +220,7 @@ def test_bad_input_is_a_clear_value_error(bad, match):
 
 
 def test_bad_method():
-    with pytest.raises(ValueError, match="method must be one of 'dc', 'incremental', 'vectorized'"):
+    with pytest.raises(ValueError, match="method must be one of 'auto', 'dc', 'incremental', 'vectorized'"):
         triangulate.delaunay([[0, 0], [1, 0], [0, 1]], method="gpu")
 
 

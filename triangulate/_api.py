@@ -9,9 +9,10 @@ from ._common import Triangulation, all_collinear, canonical_triangles, degenera
     rotate_hull
 
 METHODS = ("dc", "incremental", "vectorized")
+AUTO_VECTORIZED_MIN = 4096   # distinct points from which "auto" picks "vectorized" (measured faster than dc)
 
 
-def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
+def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
     """Exact Delaunay triangulation of ``points``.
 
     ``points``: array-like of shape (n, 2) of finite reals (every finite double is
@@ -22,7 +23,10 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
     ``method``: ``"dc"`` (Guibas-Stolfi divide and conquer on a quad-edge
     structure, alternating cuts), ``"incremental"`` (randomized insertion with
     flips) or ``"vectorized"`` (parallel insertion and flipping in rounds over
-    numpy arrays).  All return the same triangulation.
+    numpy arrays).  All return the same triangulation.  ``"auto"`` (the default)
+    picks ``"vectorized"`` from ``AUTO_VECTORIZED_MIN`` distinct points on, where
+    it is the faster (``benchmarks/bench_triangulate.py --vectorized``), else
+    ``"dc"``; ``Triangulation.method`` names the one used.
     ``seed``: only changes the incremental and vectorized methods' insertion order, never the result.
 
     Every decision is an exact predicate sign.  Cocircular ties are broken by a
@@ -39,14 +43,16 @@ def delaunay(points, method: str = "dc", *, seed: int = 0) -> Triangulation:
     if _is_3d(points):   # (n, 3): tetrahedra
         from .delaunay3d import delaunay3d
 
-        if method not in ("dc", "incremental", "incremental3d"):
+        if method not in ("auto", "dc", "incremental", "incremental3d"):
             raise ValueError(f"delaunay(): 3-D points are tetrahedralized by method "
                              f"'incremental3d' only, got {method!r}")
         return delaunay3d(points, seed=seed)
-    if not isinstance(method, str) or method not in METHODS:
-        raise ValueError(f"delaunay(): method must be one of {', '.join(repr(m) for m in METHODS)}, "
-                         f"got {method!r}")
+    if not isinstance(method, str) or method not in ("auto",) + METHODS:
+        raise ValueError(f"delaunay(): method must be one of "
+                         f"{', '.join(repr(m) for m in ('auto',) + METHODS)}, got {method!r}")
     prep = prepare(points, "delaunay")
+    if method == "auto":
+        method = "vectorized" if len(prep.xs) >= AUTO_VECTORIZED_MIN else "dc"
     if all_collinear(prep.xs, prep.ys):
         return degenerate_result(prep, method)
     if method == "dc":
