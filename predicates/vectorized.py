@@ -15,9 +15,8 @@ Stages (each vectorized; no Python loop per element):
             its largest monomial near 1, its base point chosen against
             cancellation; each row scaled so its largest coordinate is below 1;
             for rows spanning many binades, the filter in an arithmetic with
-            53-bit significands and unbounded exponents.  Incircle rows also
-            get Shewchuk's tighter permanent bound here (for orient2d the
-            unbounded-exponent pass comes after B);
+            53-bit significands and unbounded exponents (incircle with
+            Shewchuk's tighter permanent bound; for orient2d after B);
 ``B``       (orient2d) exact products of the rounded differences, exact when
             those differences were, in float expansion arithmetic;
 ``exact``   the determinant of the rows the earlier stages left undecided, on
@@ -617,7 +616,7 @@ _SAFE_RANGE = (2.0 ** -100, 2.0 ** 100)
 
 def _later_stages(name, names, coords, rows, out, counts):
     """Decide ``rows`` (ascending indices the filter left) into ``out``: the second float
-    passes (``A2``: rescaled, or with incircle's tighter permanent), orient2d's stage B,
+    passes (``A2``, rescaled), orient2d's stage B,
     the unbounded-exponent filter for rows spanning many binades, then the exact stage;
     non-finite rows raise ``ValueError``."""
     _check_finite(f"{name}_signs", names, coords, rows)
@@ -643,10 +642,6 @@ def _later_stages(name, names, coords, rows, out, counts):
         if name == "orient2d":
             copies = block.copy()
             copies[idx] = scaled
-    if name == "incircle" and safe.any():
-        idx = np.flatnonzero(safe)
-        det, decided = _incircle_permanent_filter([block[idx, j] for j in range(block.shape[1])])
-        settle("A2", idx, np.sign(det).astype(np.int8), decided)
     if name == "orient2d" and undecided.any():
         idx = np.flatnonzero(undecided)
         every = idx.size == rows.size
