@@ -692,15 +692,13 @@ def _flip(mesh, t, u, i, j, a, b, c, d):
 
 
 def extract(V, W):
-    """Triangles (ranks) and the counterclockwise hull (ranks, from any start) of the mesh."""
+    """Triangles (ranks) and the counterclockwise hull (ranks, from its smallest rank)
+    of the mesh: the boundary half-edges (no twin) run counterclockwise around it."""
     boundary = np.flatnonzero(W < 0)
     org = V.ravel()[boundary]
-    dst = V[:, _NEXT].ravel()[boundary]
-    nxt = dict(zip(org.tolist(), dst.tolist()))
-    start = min(nxt)
-    hull = [start]
-    cur = nxt[start]
-    while cur != start:
-        hull.append(cur)
-        cur = nxt[cur]
+    succ = np.full(int(V.max()) + 1, -1, dtype=np.int64)
+    succ[org] = V[:, _NEXT].ravel()[boundary]
+    hull = [int(org.min())]
+    for _ in range(len(org) - 1):          # one boundary half-edge per hull vertex
+        hull.append(int(succ[hull[-1]]))
     return V, hull
