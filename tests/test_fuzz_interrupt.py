@@ -30,9 +30,10 @@ def _env():
     return env
 
 
-def _start(*argv):
+def _start(*argv, new_group=False):
     return subprocess.Popen([sys.executable, "-m", "circumspect_cli", *argv], cwd=ROOT, env=_env(),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=new_group)
 
 
 def _next_case(corpus: Path) -> int:
@@ -71,15 +72,25 @@ def _table_rows(text: str) -> list[str]:
     return lines[start:end + 1]
 
 
-@pytest.mark.parametrize("signum, status, workers", [(signal.SIGINT, 130, 1), (signal.SIGTERM, 143, 2)])
-def test_signal_stops_cleanly_stores_and_resumes(tmp_path, signum, status, workers):
+@pytest.mark.parametrize("signum, status, workers, group, target", [(signal.SIGINT, 130, 1, False, "naive"),
+                                                                     (signal.SIGTERM, 143, 2, False, "naive"),
+                                                                     (signal.SIGINT, 130, 2, True, "naive"),
+                                                                     (signal.SIGINT, 130, 1, True, "scipy")])
+def test_signal_stops_cleanly_stores_and_resumes(tmp_path, signum, status, workers, group, target):
+    # group: Ctrl-C in a terminal signals the whole process group, the pool's workers and the
+    # target's child process included; neither may turn the signal into a finding (a "crash").
+    if target == "scipy":
+        pytest.importorskip("scipy")
     corpus = tmp_path / "c"
-    argv = ["fuzz", "--target", "naive", "--points", "16", "--families",
+    argv = ["fuzz", "--target", target, "--points", "16", "--families",
             "near-cocircular,uniform", "--shrink-seconds", "0.3", "--quiet", "--seed", "4",
             "--workers", str(workers), "--corpus", str(corpus)]
-    proc = _start(*argv, "--seconds", "300")
+    proc = _start(*argv, "--seconds", "300", new_group=group)
     _wait_for_progress(proc, corpus, 24)
-    proc.send_signal(signum)
+    if group:
+        os.killpg(proc.pid, signum)
+    else:
+        proc.send_signal(signum)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == status, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
@@ -90,6 +101,7 @@ def test_signal_stops_cleanly_stores_and_resumes(tmp_path, signum, status, worke
     total = _table_rows(out)[-1].split()
     assert total[0] == "total" and int(total[1]) == done
     assert f"interrupted by {name}" in out and f"resume at case {done}" in out
+    assert "crash" not in _table_rows(out)[0]
     # What was found is stored, whole (no temporary files), one file per signature.
     stored = K.load_reproducers(corpus)
     assert stored and not list(corpus.glob(".*.tmp"))
