@@ -118,7 +118,7 @@ class CampaignResult:
     known_reproducers: int = 0
     interrupted: str | None = None      # "SIGINT" or "SIGTERM" when a signal stopped the campaign
     storage_error: str | None = None    # why the corpus could not be written mid-campaign
-    lost_workers: int = 0               # worker deaths survived (their cases were re-run)
+    lost_workers: int = 0               # worker deaths survived (their cases were re-run; on Dask by Dask)
     executor: str = ""
 
     @property
@@ -356,7 +356,7 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
                                 batch_ranges(first_case, last_case, _CHUNK, deadline=deadline),
                                 on_batch=record, on_crash=crashed, stop=stopping,
                                 drain_seconds=config.timeout + 5)
-            result.lost_workers = stats.lost_workers
+            result.lost_workers = stats.lost_workers + pool.departed_workers()
             result.seconds = time.monotonic() - start_time
             if result.storage_error is None:
                 try:

@@ -91,6 +91,10 @@ class _Executor:
         """False when a worker is known dead although no future has said so (yet)."""
         return True
 
+    def departed_workers(self) -> int:
+        """Workers that left while this executor was open and were handled outside :func:`run_batches`."""
+        return 0
+
     def close(self, *, cancel: bool = True) -> None:
         """Release the workers (pending batches are cancelled with ``cancel``)."""
         self.executor.shutdown(wait=True, cancel_futures=cancel)
@@ -203,6 +207,11 @@ class DaskExecutor(_Executor):
         self.description = f"Dask cluster at {address} ({len(self.client.nthreads())} workers, {threads} threads)"
         # pure=False: the same batch submitted again (after a lost worker) is a new task.
         self.executor = self.client.get_executor(pure=False)
+        self._seen = set(self.client.nthreads())
+
+    def departed_workers(self):
+        # The cluster re-ran their tasks itself; a restarted worker has a new address.
+        return len(self._seen - set(self.client.nthreads()))
 
     def worker_lost(self, exc):
         return isinstance(exc, self._distributed.KilledWorker)

@@ -91,6 +91,7 @@ def test_a_worker_killed_mid_campaign_loses_no_case_and_counts_none_twice(tmp_pa
     reference = C.run_campaign(C.CampaignConfig(**{**config.__dict__, "scheduler": None,
                                                    "corpus": tmp_path / "ref"}), out=io.StringIO())
     assert result.table == reference.table and result.cases_run == 160
+    assert result.lost_workers >= 1 and reference.lost_workers == 0
     assert result.failures == reference.failures > 0
 
 
