@@ -121,6 +121,17 @@ INSPHERE_C = (71.0 + 1408.0 * _E) * _E * _E
 #   verdict, because the real det**2 exceeds MAX and so exceeds the finite bound;
 #   Shewchuk's bound on the error of det holds since l, r and det are finite and
 #   far from underflow.
+# Vectorized filters (predicates/vectorized.py, which states the details above
+#   each pass) decide a row only when |det| > bound holds with |det| < inf, so
+#   they rest on the same facts plus one more: the bound is built from
+#   nonnegative numbers with + and *, hence finite only if every intermediate
+#   of it is.  The passes for rows out of range (a power-of-two scaling per
+#   chunk or row, a per-row monomial scaling, and an unbounded-exponent float
+#   type with 53-bit significands and int64 exponents) are exact rescalings or
+#   exact re-evaluations of the same filter, so the argument carries over.
+# The scalar predicates rescale too: inputs too large or too small for the
+#   filter get it again on values * 2**k (exact while nothing becomes
+#   subnormal, which is checked), with the same comparisons.
 # The exact stages behind the filters see only validated finite inputs
 # (predicates._validate) and compute on integers, where nothing overflows.
 
