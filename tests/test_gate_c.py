@@ -154,6 +154,7 @@ def test_build_refuses_unknown_switches(tmp_path):
 
 def test_export_c_reader_compiles_and_gates_the_c_implementation(builds, tmp_path):
     # The README's 20-line reader, compiled against our C implementation, reads the export.
+    mutant = builds["FLOAT32.so"]          # skips without a compiler
     compiler = cbuild.find_compiler()
     files = export.write_export(load_corpus(), tmp_path / "export")
     assert len(export.C_READER.strip().splitlines()) <= 22
@@ -164,7 +165,6 @@ def test_export_c_reader_compiles_and_gates_the_c_implementation(builds, tmp_pat
     done = subprocess.run([str(exe)], input=files["orient2d.jsonl"], capture_output=True)
     count = sum(1 for c in load_corpus() if c.predicate == "orient2d")
     assert done.returncode == 0 and done.stdout == f"{count} cases, 0 wrong\n".encode()
-    mutant = builds["FLOAT32.so"]
     wrong = sum(1 for c in load_corpus() if c.predicate == "orient2d"
                 and sign(in_process(mutant)(c)) != c.expected)   # the reader judges by sign alone
     subprocess.run([compiler, "-O1", "-DFLOAT32", "-o", str(exe), str(tmp_path / "reader.c"), str(cbuild.SOURCE),
