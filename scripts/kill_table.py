@@ -3,12 +3,11 @@
 
 For each mutant (``tests/mutants/__init__.py: MUTANTS``) it reports the
 conformance mismatches over the predicate's corpus cases (the gate must fail
-it: exit 1) and the number of fuzz-predicates cases (seed 0) run until the
-first mismatch, within ``--budget``; then the known survivors
-(``SURVIVORS``, shown apart, with the evidence), then the controls, which
-must pass both.
-A mutant is killed when the gate fails it *and* the fuzzer finds it within
-the budget stated for it in MUTANTS (or ``--budget`` if larger).  Exit 0 when
+it: exit 1) and, in a fuzz-predicates run of the budget stated for it
+(seed 0), the number of cases run until the first mismatch; then the known
+survivors (``SURVIVORS``, shown apart, with the evidence) and the controls,
+which must pass both; these two are fuzzed for ``--budget`` cases.  A mutant
+is killed when the gate fails it *and* the fuzzer finds it.  Exit 0 when
 every mutant is killed and every control passes, 1 otherwise.
 
 Usage::
@@ -76,8 +75,10 @@ def main(argv=None) -> int:
     for spec, what, stated in mutants.MUTANTS:
         if args.only not in spec:
             continue
-        r = measure(spec, corpus, max(args.budget, stated or 0))
-        killed = r["gate"] > 0 and r["first"] is not None and (stated is None or r["first"] <= stated)
+        # The fuzz run is the stated one: `stated` cases, seed 0 (the families rotate in blocks
+        # of stated / 10, so a longer run would visit the cases in another order).
+        r = measure(spec, corpus, stated or args.budget)
+        killed = r["gate"] > 0 and r["first"] is not None
         ok &= killed
         rows.append((spec, what, r, stated, "killed" if killed else "SURVIVED"))
     for spec, what, evidence in mutants.SURVIVORS:   # listed, not counted: the net's known limits
@@ -93,9 +94,9 @@ def main(argv=None) -> int:
         passed = r["gate"] == 0 and r["first"] is None
         ok &= passed
         rows.append((spec, "control (correct)", r, None, "passes" if passed else "FAILED"))
-    head = ("implementation", "bug", "gate mismatches", "fuzz cases to first find", "stated", "verdict")
-    table = [(spec, what, f"{r['gate']}/{r['total']}", str(r["first"] or f"none in {args.budget}"),
-              str(stated or "-"), verdict) for spec, what, r, stated, verdict in rows]
+    head = ("implementation", "bug", "gate mismatches", "fuzz: first find / run", "verdict")
+    table = [(spec, what, f"{r['gate']}/{r['total']}", f"{r['first'] or 'none'} / {stated or args.budget}",
+              verdict) for spec, what, r, stated, verdict in rows]
     if args.markdown:
         print("| " + " | ".join(head) + " |")
         print("|" + "---|" * len(head))
