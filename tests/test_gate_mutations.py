@@ -14,25 +14,17 @@ from __future__ import annotations
 import io
 import json
 import math
-from contextlib import redirect_stderr, redirect_stdout
 
 import pytest
 
 import mutants
 import oracles
-from circumspect_cli import main as cli_main
+from gate_helpers import run_cli
 from fuzz import predfuzz
 from fuzz.predfuzz import resolve_impl
 from predicates.conformance import infer_predicates
 
 CONTROL_FUZZ_CASES = 450     # 50 per predicate family
-
-
-def run_cli(*argv):
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        status = cli_main(list(argv))
-    return status, out.getvalue(), err.getvalue()
 
 
 def sign(x) -> int:

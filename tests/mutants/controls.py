@@ -18,18 +18,15 @@ def through_digits(predicate, coords, digits):
     return exact_value(predicate, [float(format(c, f".{digits}g")) for c in coords])
 
 
-def orient2d_repr17(*coords):
-    """Coordinates converted through 17 significant digits (round-trips every double), then exactly."""
-    return through_digits("orient2d", coords, 17)
+def digits(predicate: str, count: int):
+    """``predicate`` computed exactly on its coordinates printed with ``count`` digits and read back."""
+    def function(*coords):
+        return through_digits(predicate, coords, count)
+    function.__name__ = f"{predicate}_repr{count}"
+    return function
 
 
-def incircle_repr17(*coords):
-    return through_digits("incircle", coords, 17)
-
-
-def orient3d_repr17(*coords):
-    return through_digits("orient3d", coords, 17)
-
-
-def insphere_repr17(*coords):
-    return through_digits("insphere", coords, 17)
+orient2d_repr17 = digits("orient2d", 17)      # 17 digits round-trip every double: correct
+incircle_repr17 = digits("incircle", 17)
+orient3d_repr17 = digits("orient3d", 17)
+insphere_repr17 = digits("insphere", 17)

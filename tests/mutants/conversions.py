@@ -13,7 +13,7 @@ from fractions import Fraction
 import predicates.exact
 
 from ._core import exact_value
-from .controls import through_digits
+from .controls import digits
 
 
 def _float_result(predicate, coords):
@@ -25,20 +25,10 @@ def _perturbed(predicate, coords):
     return exact_value(predicate, coords) or 1.0
 
 
-def orient2d_repr15(*c):
-    return through_digits("orient2d", c, 15)
-
-
-def incircle_repr15(*c):
-    return through_digits("incircle", c, 15)
-
-
-def orient3d_repr15(*c):
-    return through_digits("orient3d", c, 15)
-
-
-def insphere_repr15(*c):
-    return through_digits("insphere", c, 15)
+orient2d_repr15 = digits("orient2d", 15)
+incircle_repr15 = digits("incircle", 15)
+orient3d_repr15 = digits("orient3d", 15)
+insphere_repr15 = digits("insphere", 15)
 
 
 def orient2d_float_result(*c):
