@@ -74,7 +74,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--only", default="uniform,lattice,hull,ours",
+                    help="comma-separated sections to run (default all)")
     args = ap.parse_args(argv)
+    only = set(args.only.split(","))
     rng = np.random.default_rng(0)
     sizes = (10_000, 100_000) if args.quick else (100_000, 1_000_000)
     lattice_k = 30 if args.quick else 100
@@ -85,7 +88,7 @@ def main(argv=None) -> int:
     print("verify.check in 3-D (scipy.spatial.Delaunay input)")
     print(f"{'input':<28} {'tets':>9} {'scipy build s':>14} {'verify s':>9} {'ratio':>6} "
           f"{'peak MB':>8} {'valid':>6}")
-    for n in sizes:
+    for n in sizes if "uniform" in only else ():
         P = rng.random((n, 3))
         tb, d = _best(lambda: sp.Delaunay(P), args.repeat)
         tv, r = _best(lambda: verify.check(d), args.repeat)
@@ -96,31 +99,57 @@ def main(argv=None) -> int:
         if n == 1_000_000 and ratio > 1.5:
             status = 1
         del d
-    g, T = kuhn_lattice(lattice_k)
-    tv, r = _best(lambda: verify.check(g, T), args.repeat)
-    peak, _ = _peak(lambda: verify.check(g, T))
-    tb, d = _best(lambda: sp.Delaunay(g), 1)
-    print(f"{f'lattice {lattice_k}^3 (Kuhn, ties)':<28} {len(T):>9} {tb:>14.2f} {tv:>9.2f} "
-          f"{tv / tb:>6.2f} {peak:>8.0f} {str(r.ok):>6}   "
-          f"({r.stats.get('cospherical_ties', 0)} ties; scipy's own lattice result "
-          f"{'valid' if verify.check(d).ok else 'INVALID'})")
-    del d, T
+    if "lattice" in only:
+        g, T = kuhn_lattice(lattice_k)
+        tv, r = _best(lambda: verify.check(g, T), args.repeat)
+        peak, _ = _peak(lambda: verify.check(g, T))
+        # Qhull did not finish the 100^3 lattice in 15 minutes: its reference is the 30^3 one.
+        k_ref = min(lattice_k, 30)
+        g_ref = kuhn_lattice(k_ref)[0]
+        tb, d = _best(lambda: sp.Delaunay(g_ref), 1)
+        print(f"{f'lattice {lattice_k}^3 (Kuhn, ties)':<28} {len(T):>9} {'-':>14} {tv:>9.2f} "
+              f"{'-':>6} {peak:>8.0f} {str(r.ok):>6}   ({r.stats.get('cospherical_ties', 0)} ties)")
+        print(f"  scipy on the {k_ref}^3 lattice: {tb:.2f} s, its result "
+              f"{'valid' if verify.check(d).ok else 'INVALID: ' + ', '.join(verify.check(d).failed_checks)}")
+        del d, T
 
+    if "hull" in only:
+        status = max(status, _hull_section(rng, hull_n, args.repeat))
+    if "ours" in only:
+        status = max(status, _ours_section(rng, ours, args.repeat))
+    return status
+
+
+def _hull_section(rng, hull_n, repeat):
+    import scipy.spatial as sp
+
+    import verify
+
+    status = 0
     print("\nverify.check_hull (scipy.spatial.ConvexHull input)")
     P = rng.random((hull_n, 3))
-    tb, h = _best(lambda: sp.ConvexHull(P), args.repeat)
-    tv, r = _best(lambda: verify.check_hull(h), args.repeat)
+    tb, h = _best(lambda: sp.ConvexHull(P), repeat)
+    tv, r = _best(lambda: verify.check_hull(h), repeat)
     print(f"uniform {hull_n:,}: {len(h.simplices)} facets, scipy build {tb:.2f} s, check_hull "
           f"{tv:.2f} s, ratio {tv / tb:.2f} (goal <= 1), valid {r.ok}")
     if hull_n == 1_000_000 and tv > tb:
         status = 1
+    return status
 
+
+def _ours_section(rng, ours, repeat):
+    import scipy.spatial as sp
+
+    import triangulate
+    import verify
+
+    status = 0
     print("\ntriangulate.delaunay on 3-D points (exact, pure Python) vs scipy")
     print(f"{'points':>8} {'ours s':>9} {'scipy s':>8} {'ratio':>7} {'goal s':>7} {'verified':>9}")
     for n in ours:
         P = rng.random((n, 3))
         to, tri = _best(lambda: triangulate.delaunay(P), 1)
-        ts, _ = _best(lambda: sp.Delaunay(P), args.repeat)
+        ts, _ = _best(lambda: sp.Delaunay(P), repeat)
         ok = verify.check(P, tri.simplices).ok
         goal = {10_000: 10, 100_000: 180}.get(n)
         print(f"{n:>8} {to:>9.2f} {ts:>8.3f} {to / ts:>7.0f} {goal or '-':>7} {str(ok):>9}")
