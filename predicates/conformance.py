@@ -150,10 +150,11 @@ class ConformanceResult:
     paths: tuple[str, ...]
     groups: list[GroupResult]
     mismatches: list[Mismatch]
+    notes: list[str] = field(default_factory=list)   # protocol violations: the answers cannot be trusted
 
     @property
     def ok(self) -> bool:
-        return not self.mismatches
+        return not self.mismatches and not self.notes
 
     @property
     def cases(self) -> int:
@@ -161,9 +162,11 @@ class ConformanceResult:
 
     @property
     def exit_status(self) -> int:
-        """0 pass, 1 a wrong answer, 3 a crash or timeout (which outranks wrong answers)."""
+        """0 pass, 1 a wrong answer, 2 a protocol violation, 3 a crash or timeout (which outranks the rest)."""
         if any(m.kind in CRASH_KINDS for m in self.mismatches):
             return EXIT_CRASHED
+        if self.notes:
+            return EXIT_UNUSABLE
         return EXIT_MISMATCH if self.mismatches else EXIT_OK
 
     def mismatch_counts(self) -> dict[str, int]:
@@ -179,7 +182,7 @@ class ConformanceResult:
                 "paths": list(self.paths), "cases": self.cases, "ok": self.ok, "exit_status": self.exit_status,
                 "mismatch_count": len(self.mismatches), "mismatch_kinds": self.mismatch_counts(),
                 "groups": [g.to_dict() for g in self.groups],
-                "mismatches": [m.to_dict() for m in self.mismatches]}
+                "mismatches": [m.to_dict() for m in self.mismatches], "notes": list(self.notes)}
 
     def format_text(self, show: int = 5) -> str:
         """A table per (predicate, family) and the first ``show`` mismatches, paste-ready."""
@@ -230,13 +233,15 @@ class ConformanceResult:
             lines.append(f"{'total':<9} {'':<17} {self.cases:>5}  {len(self.mismatches):>10}  "
                          + "  ".join(f"{totals[k]:>10}" for k in shown))
         lines.append("")
+        lines += [f"protocol: {self.implementation} {note}" for note in self.notes]
         if self.ok:
             lines.append(f"PASS: all {self.cases} cases agree with the exact signs"
                          + (f" on every path ({', '.join(self.paths)})" if ours else ""))
         else:
             failing = len({m.case.id for m in self.mismatches})
-            lines.append(f"FAIL: {len(self.mismatches)} mismatches on {failing} of {self.cases} cases")
-            if show > 0:
+            lines.append(f"FAIL: {len(self.mismatches)} mismatches on {failing} of {self.cases} cases"
+                         + (" (and a protocol violation: the answers cannot be trusted)" if self.notes else ""))
+            if show > 0 and self.mismatches:
                 lines.append(f"first {min(show, len(self.mismatches))} mismatches (paste-ready):")
                 lines += [m.describe() for m in self.mismatches[:show]]
         return "\n".join(lines)
@@ -550,7 +555,7 @@ def check_implementation(cases, adapter, *, negated: bool = False,
         group.mismatches[adapter.kind] = bad
         groups.append(group)
     return ConformanceResult(adapter.name, "negated" if negated else "shewchuk", corpus_name or "(given cases)",
-                             (adapter.kind,), groups, mismatches)
+                             (adapter.kind,), groups, mismatches, list(getattr(adapter, "notes", ())))
 
 
 def _display(path: Path) -> str:

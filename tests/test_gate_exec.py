@@ -259,3 +259,21 @@ def test_isolate_contains_a_python_crash_and_hang(tmp_path, monkeypatch, small_c
     assert "SIGSEGV" in next(m["got"] for m in report["mismatches"] if m["kind"] == "crash")
     status, _, err = run_cli("conformance", "--isolate")
     assert status == 2 and "--isolate applies" in err
+
+
+@pytest.mark.parametrize("write, wrong", [
+    ("sys.stdout.write(answer + '\\n' + answer + '\\n')", True),         # every answer twice: misaligned
+    ("sys.stdout.write(answer + '\\n' + ('done\\n' if i == 23 else ''))", False),   # one trailing line
+])
+def test_lines_beyond_the_answers_make_the_run_unusable(tmp_path, small_cases, write, wrong):
+    body = SERVER.format(path=[p for p in sys.path if p], fault="", oracle="oracles", flush="sys.stdout.flush()")
+    body = body.replace('    sys.stdout.write(answer + "\\n")', "    " + write)
+    spec = python_program(tmp_path, "chatty", body)
+    path = write_corpus(tmp_path / "small.json", small_cases)
+    status, out, _ = run_cli("conformance", "--impl", spec, "--corpus", str(path), "--format", "json")
+    report = json.loads(out)
+    assert status == 2 and report["exit_status"] == 2 and not report["ok"]
+    assert len(report["notes"]) == 1 and "beyond the answers" in report["notes"][0]
+    assert bool(report["mismatches"]) == wrong
+    status, out, _ = run_cli("conformance", "--impl", spec, "--corpus", str(path))
+    assert status == 2 and "protocol: " in out and "FAIL" in out

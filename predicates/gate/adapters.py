@@ -39,6 +39,7 @@ import importlib
 import itertools
 import math
 import os
+import select
 import selectors
 import shlex
 import shutil
@@ -101,6 +102,7 @@ class Adapter:
     kind = "?"
     name = "?"
     predicates: tuple[str, ...] = PREDICATES
+    notes: list = []   # protocol violations of the last answers() call (not per case)
 
     def answers(self, cases) -> list:
         """One entry per case: the returned value or a :class:`NoAnswer`."""
@@ -160,12 +162,14 @@ class ExecAdapter(Adapter):
                  predicates=PREDICATES, env=None):
         self.argv = list(argv)
         self.env = env
+        self.notes: list[str] = []   # protocol violations seen by the last answers() call
         self.name = name
         self.timeout = timeout
         self.overall_timeout = overall_timeout
         self.predicates = tuple(predicates)
 
     def answers(self, cases) -> list:
+        self.notes = []
         cases = list(cases)
         lines = [(request_line(c.predicate, c.coords) + "\n").encode("ascii") for c in cases]
         deadline = None if self.overall_timeout is None else time.monotonic() + self.overall_timeout
@@ -253,6 +257,7 @@ class ExecAdapter(Adapter):
         written = 0                # bytes of data written
         sent_at: list[float] = []  # when each fully written line was completed
         buffer = b""
+        extra = 0                  # non-empty lines written beyond the requests
         last_answer = time.monotonic()
         stdin_open = True
         try:
@@ -296,12 +301,42 @@ class ExecAdapter(Adapter):
                             return answers, self._ended(proc, errors)
                         buffer += chunk
                         *complete, buffer = buffer.split(b"\n")
-                        for raw in complete[:len(lines) - len(answers)]:
+                        room = len(lines) - len(answers)
+                        for raw in complete[:room]:
                             answers.append(parse_answer(raw.decode("ascii", "replace")))
+                        extra += sum(1 for raw in complete[room:] if raw.strip())
                         last_answer = time.monotonic()
+            self._drain(proc, out_fd, buffer, extra)
             return answers, None
         finally:
             sel.close()
+
+    def _drain(self, proc, out_fd, buffer: bytes, extra: int) -> None:
+        """After the last answer: read what the program still writes before it exits (briefly).
+
+        Lines beyond the requests mean the answers may be misaligned: they are
+        recorded in :attr:`notes`, and the gate treats the run as unusable.
+        """
+        try:
+            proc.stdin.close()
+        except OSError:
+            pass
+        until = time.monotonic() + min(self.timeout, 2.0)
+        while time.monotonic() < until:
+            ready, _, _ = select.select([out_fd], [], [], max(0.0, until - time.monotonic()))
+            if not ready:
+                break
+            try:
+                chunk = os.read(out_fd, 1 << 16)
+            except BlockingIOError:
+                continue
+            if not chunk:
+                break
+            buffer += chunk
+        extra += sum(1 for raw in buffer.split(b"\n") if raw.strip())
+        if extra:
+            self.notes.append(f"wrote {extra} line{'s' if extra != 1 else ''} beyond the answers to the "
+                              f"requests: answers may be misaligned with the requests")
 
     def _ended(self, proc, errors) -> NoAnswer:
         try:
