@@ -71,6 +71,7 @@ def circumspect_gate(request):
             what = "crashed or timed out" if result.exit_status == conformance.EXIT_CRASHED else "mismatched"
             failing = len({m.case.id for m in result.mismatches})
             lines = [f"circumspect gate: {spec} {what} on {failing} of {result.cases} cases", *_family_lines(result),
+                     *(f"protocol: {note}" for note in result.notes),
                      "first reproducers:", *(m.describe() for m in result.mismatches[:5])]
             pytest.fail("\n".join(lines), pytrace=False)
         return result
