@@ -14,15 +14,14 @@ limits, the test mutants (``tests/mutants``) to build broken filters.
 
 from __future__ import annotations
 
+from predicates.bounds import INCIRCLE_A, INSPHERE_A, ORIENT2D_A, ORIENT3D_A
 from predicates.exact import DIFFERENCE_FORMS
 
-__all__ = ["EPS", "BOUND_A", "DEGREE", "DIM", "TERMS", "orient2d_terms", "incircle_terms",
+__all__ = ["BOUND_A", "DEGREE", "DIM", "TERMS", "orient2d_terms", "incircle_terms",
            "orient3d_terms", "insphere_terms", "incircle_lifts"]
 
-EPS = 2.0 ** -53
-# Shewchuk's (1997) stage-A error-bound constants, as polynomials in EPS.
-BOUND_A = {"orient2d": (3.0 + 16.0 * EPS) * EPS, "orient3d": (7.0 + 56.0 * EPS) * EPS,
-           "incircle": (10.0 + 96.0 * EPS) * EPS, "insphere": (16.0 + 224.0 * EPS) * EPS}
+# Shewchuk's (1997) stage-A error-bound constants: derived in predicates.bounds, nowhere else.
+BOUND_A = {"orient2d": ORIENT2D_A, "orient3d": ORIENT3D_A, "incircle": INCIRCLE_A, "insphere": INSPHERE_A}
 DEGREE = {"orient2d": 2, "orient3d": 3, "incircle": 4, "insphere": 5}
 DIM = {"orient2d": 2, "orient3d": 3, "incircle": 2, "insphere": 3}
 
