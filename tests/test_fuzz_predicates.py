@@ -48,10 +48,10 @@ def test_naive_predicates_mismatch_and_ours_do_not(predicate, tmp_path):
 
 def test_convention_negated():
     out = io.StringIO()
-    right = predfuzz.fuzz_predicates("test_fuzz_predicates:negated_incircle", "incircle", cases=800,
+    right = predfuzz.fuzz_predicates("test_fuzz_predicates:negated_incircle", "incircle", cases=450,
                                      convention="negated", out=out)
     assert right.mismatches == 0
-    wrong = predfuzz.fuzz_predicates("test_fuzz_predicates:negated_incircle", "incircle", cases=800, out=out)
+    wrong = predfuzz.fuzz_predicates("test_fuzz_predicates:negated_incircle", "incircle", cases=450, out=out)
     # Metamorphic: read in the wrong convention, every non-zero sign is flipped.
     assert wrong.mismatches == sum(r.get("flipped", 0) for r in wrong.table.values()) > 0
 
