@@ -47,23 +47,14 @@ from predicates import exact as _exact
 
 from ._simplices import as_simplices, match_faces
 from .certificates import approximate, fraction_text
-from .checker import _check_input, report_missing, run_layers
+from .checker import PREREQUISITES, _check_input, report_missing, run_layers
 from .report import Report
 
 __all__ = ["check3d", "insphere_certificate", "orient3d_certificate", "point3_record"]
 
 CHUNK = 1 << 16
 
-PREREQUISITES = {
-    "input": (),
-    "orientation": ("input",),
-    "edges": ("input",),
-    "vertices": ("orientation", "edges"),
-    "coverage": ("input",),
-    "hull": ("orientation", "edges", "vertices"),
-    "euler": ("edges",),
-    "delaunay": ("orientation", "edges"),
-}
+# The layers and their prerequisites are those of 2-D (checker.PREREQUISITES).
 _NEEDS_TETS = ("orientation", "edges", "vertices", "hull", "euler", "delaunay")
 # Tetrahedron faces as vertex pairs, for listing edges.
 _TET_EDGES = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
