@@ -39,6 +39,9 @@ __all__ = ["Verdict", "judge", "case_points", "CampaignConfig", "CampaignResult"
 
 VERIFY_CHECKS = ("input", "orientation", "edges", "vertices", "coverage", "hull", "euler", "delaunay")
 _CHUNK = 8  # cases per task handed to a worker process
+# A Dask task costs milliseconds of scheduling round trip: larger batches, more of them in
+# flight, keep the workers busy (the table does not depend on either: results come in case order).
+_DASK_CHUNK = 32
 
 
 @dataclass
@@ -353,8 +356,11 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
             stats = run_batches(pool, _judge_batch,
                                 (config.target, config.timeout, config.isolate, config.seed, families,
                                  config.points),
-                                batch_ranges(first_case, last_case, _CHUNK, deadline=deadline),
+                                batch_ranges(first_case, last_case,
+                                             _CHUNK if config.scheduler is None else _DASK_CHUNK,
+                                             deadline=deadline),
                                 on_batch=record, on_crash=crashed, stop=stopping,
+                                in_flight=None if config.scheduler is None else 4 * pool.workers,
                                 drain_seconds=config.timeout + 5)
             result.lost_workers = stats.lost_workers + pool.departed_workers()
             result.seconds = time.monotonic() - start_time
