@@ -38,7 +38,7 @@ import re
 
 import numpy as np
 
-from ._validate import exact_float64
+from ._validate import _Refused, exact_float64, to_double
 
 __all__ = ["read_points", "read_triangles", "write_points", "write_triangles",
            "POINT_SUFFIXES", "TRIANGLE_SUFFIXES"]
@@ -78,14 +78,10 @@ def _parse_number(token: str) -> float:
     if _HEX.match(token):
         return float.fromhex(token)
     if _INTEGER.fullmatch(token):
-        n = int(token)
         try:
-            x = float(n)
-        except OverflowError:
-            raise _Inexact(f"integer {token[:20]}... is beyond the double range") from None
-        if x != n:
-            raise _Inexact(f"integer {token} is not exactly representable as a double")
-        return x
+            return to_double(int(token))          # the input rule for integers
+        except _Refused as exc:
+            raise _Inexact(f"integer {exc}".replace("integer = ", "integer ")) from None
     return float(token)
 
 
