@@ -525,10 +525,10 @@ def _edge_score(predicate, coords):
     return float(score), (exact > 0) - (exact < 0) != own
 
 
-FILTER_EDGE_STEPS = 60   # hill-climbing moves per filter-edge case (about 20 ms of exact arithmetic)
+FILTER_EDGE_MOVES = 60   # hill-climbing moves per filter-edge case (about 20 ms of exact arithmetic)
 
 
-def filter_edge_tuple(src, predicate: str, *, steps: int = FILTER_EDGE_STEPS) -> list:
+def filter_edge_tuple(src, predicate: str, *, steps: int = FILTER_EDGE_MOVES) -> list:
     """Arguments on which ``predicate``'s float determinant errs by as much of its error bound as a
     short hill climb can make it, with a wrong sign when it can.
 
@@ -837,7 +837,7 @@ def _build_predicate_args(src, predicate, family, count, ulps):
         rows = [palette_tuple(src, predicate, ulps=ulps) for _ in range(count)]
         tuples = np.array(rows, dtype=np.float64).reshape(count, k, dim)
     elif family == "filter-edge":
-        rows = [filter_edge_tuple(src, predicate, steps=FILTER_EDGE_STEPS) for _ in range(count)]
+        rows = [filter_edge_tuple(src, predicate, steps=FILTER_EDGE_MOVES) for _ in range(count)]
         tuples = np.array(rows, dtype=np.float64).reshape(count, k, dim)
     else:  # pragma: no cover - validated before
         raise AssertionError(family)

@@ -522,13 +522,13 @@ def gen_exponent_palette(rng, predicate, k):
     return tuple(palette_tuple(_RandomSource(rng), predicate, ulps=2))
 
 
-EDGE_STEPS = 100     # a longer climb than the fuzzer's default: the corpus is built once
+EDGE_MOVES = 100     # a longer climb than the fuzzer's default: the corpus is built once
 
 
 def gen_filter_edge(rng, predicate, k):
     """Inputs on which the float determinant errs by a large share of its stage-A bound, the sign
     wrong where a short hill climb finds one (``fuzz.strategies.filter_edge_tuple``)."""
-    return tuple(filter_edge_tuple(_RandomSource(rng), predicate, steps=EDGE_STEPS))
+    return tuple(filter_edge_tuple(_RandomSource(rng), predicate, steps=EDGE_MOVES))
 
 
 GENERATORS = {"filter_edge": gen_filter_edge, "exponent_palette": gen_exponent_palette, "ulp_grid": gen_ulp_grid, "exact_degenerate": gen_exact_degenerate,
