@@ -255,31 +255,33 @@ def _parse_index(token: str) -> int:
     return value
 
 
-def _read_node(path):
+def _read_node(path, dim: int = 2):
+    """Triangle's (dim 2) or TetGen's (dim 3) .node file: numbered vertices, then coordinates."""
     lines = _data_lines(path)
+    axes = "x, y" if dim == 2 else "x, y, z"
     try:
         number, header = next(lines)
     except StopIteration:
         raise ValueError(f"{path}: empty .node file (expected a header line)") from None
     try:
-        count, dim, attrs, markers = (int(t) for t in (header + ["0", "0", "0"])[:4])
+        count, got_dim, attrs, markers = (int(t) for t in (header + ["0", "0", "0"])[:4])
     except ValueError:
         raise ValueError(f"{path}: line {number}: bad .node header {' '.join(header)!r}; expected "
-                         f"'<vertices> 2 <attributes> <boundary markers>'") from None
-    if dim != 2:
-        raise ValueError(f"{path}: line {number}: dimension must be 2, got {dim}")
+                         f"'<vertices> {dim} <attributes> <boundary markers>'") from None
+    if got_dim != dim:
+        raise ValueError(f"{path}: line {number}: dimension must be {dim}, got {got_dim}")
     if count < 0 or attrs < 0 or markers not in (0, 1):
         raise ValueError(f"{path}: line {number}: bad .node header {' '.join(header)!r}")
     rows, line_of, first_index = [], [], None
     for number, tokens in lines:
         if len(rows) == count:
             raise ValueError(f"{path}: line {number}: more vertex lines than the {count} in the header")
-        if len(tokens) != 3 + attrs + markers:
-            raise ValueError(f"{path}: line {number}: expected {3 + attrs + markers} values "
-                             f"(number, x, y, {attrs} attributes, {markers} markers), got {len(tokens)}")
+        if len(tokens) != 1 + dim + attrs + markers:
+            raise ValueError(f"{path}: line {number}: expected {1 + dim + attrs + markers} values "
+                             f"(number, {axes}, {attrs} attributes, {markers} markers), got {len(tokens)}")
         try:
             label = int(tokens[0])
-            x, y = _parse_number(tokens[1]), _parse_number(tokens[2])
+            coords = [_parse_number(t) for t in tokens[1:1 + dim]]
         except _Inexact as exc:
             raise ValueError(f"{path}: line {number}: {exc}") from None
         except ValueError:
@@ -290,11 +292,11 @@ def _read_node(path):
             first_index = label
         if label != first_index + len(rows):
             raise ValueError(f"{path}: line {number}: vertex number {label}, expected {first_index + len(rows)}")
-        rows.append((x, y))
+        rows.append(coords)
         line_of.append(number)
     if len(rows) != count:
         raise ValueError(f"{path}: header announces {count} vertices, found {len(rows)}")
-    return np.asarray(rows, dtype=np.float64).reshape(-1, 2), (lambda row: f"line {line_of[row]}")
+    return np.asarray(rows, dtype=np.float64).reshape(-1, dim), (lambda row: f"line {line_of[row]}")
 
 
 def node_first_index(path) -> int:

@@ -79,47 +79,12 @@ def read_points3(path, *, finite: bool = True) -> np.ndarray:
         rows, where = _json_rows(path, "points", 3, float)
         arr = np.asarray(rows, dtype=np.float64).reshape(-1, 3)
     elif suffix == ".node":
-        arr, where = _read_node3(path)
+        arr, where = pointio._read_node(path, dim=3)
     else:
         arr, where = _read_text_rows(path, 3, float, "point")
     if finite:
         pointio._check_finite(path, arr, where)
     return arr
-
-
-def _read_node3(path):
-    lines = _data_lines(path)
-    try:
-        number, header = next(lines)
-    except StopIteration:
-        raise ValueError(f"{path}: empty .node file (expected a header line)") from None
-    try:
-        count, dim, attrs, markers = (int(t) for t in (header + ["0", "0", "0"])[:4])
-    except ValueError:
-        raise ValueError(f"{path}: line {number}: bad .node header {' '.join(header)!r}; expected "
-                         f"'<points> 3 <attributes> <boundary markers>'") from None
-    if dim != 3 or count < 0 or attrs < 0 or markers not in (0, 1):
-        raise ValueError(f"{path}: line {number}: bad 3-D .node header {' '.join(header)!r}")
-    rows, line_of = [], []
-    for number, tokens in lines:
-        if len(rows) == count:
-            raise ValueError(f"{path}: line {number}: more point lines than the {count} in the header")
-        if len(tokens) != 4 + attrs + markers:
-            raise ValueError(f"{path}: line {number}: expected {4 + attrs + markers} values "
-                             f"(number, x, y, z, {attrs} attributes, {markers} markers), got "
-                             f"{len(tokens)}")
-        try:
-            int(tokens[0])
-            rows.append([_parse_number(t) for t in tokens[1:4]])
-        except _Inexact as exc:
-            raise ValueError(f"{path}: line {number}: {exc}") from None
-        except ValueError:
-            raise ValueError(f"{path}: line {number}: not a point line: {' '.join(tokens)[:60]!r}") \
-                from None
-        line_of.append(number)
-    if len(rows) != count:
-        raise ValueError(f"{path}: {len(rows)} point lines, but the header says {count}")
-    return np.asarray(rows, dtype=np.float64).reshape(-1, 3), (lambda row: f"line {line_of[row]}")
 
 
 def _node_first_index(path):

@@ -496,8 +496,10 @@ PALETTE_REPRODUCERS = {
     "orient3d": ("-0x1.4p-357", "-0x1.cp-359", "0x1.4p-359", "-0x1.1p-357", "-0x1.cp-358", "0x1.4p-359",
                  "-0x1.4fffffffffffdp-357", "-0x1.4p-357", "0x1.cp-357", "-0x1.4p-357", "-0x1.5p-357",
                  "0x1.ap-357"),
-    "incircle": ((0.0).hex(), (1e-300).hex(), (1e155).hex(), (0.0).hex(), (1.0).hex(), (1e134).hex(),
-                 (0.0).hex(), (0.0).hex()),
+    # issue 8 bug 1's four mixed-scale points (see tests/test_verify_mixed_scale.py), in hex
+    "incircle": ((0.0).hex(), float.fromhex("0x1.56e1fc2f8f359p-997").hex(),
+                 float.fromhex("0x1.dd55745cbb7edp+514").hex(), (0.0).hex(), (1.0).hex(),
+                 float.fromhex("0x1.19c4a53c4e697p+445").hex(), (0.0).hex(), (0.0).hex()),
 }
 
 

@@ -65,5 +65,5 @@ def test_unusable_input_exit_2(tmp_path, capsys, mesh):
     status, _, err = run(capsys, tmp_path / "p.npy", tmp_path / "bad.ele")
     assert status == 2 and "bad.ele" in err and "line 2" in err
     (tmp_path / "bad.node").write_text("2 3 0 0\n0 1 2 3\n")
-    with pytest.raises(ValueError, match="header says 2"):
+    with pytest.raises(ValueError, match="header announces 2 vertices, found 1"):
         pointio3d.read_points3(tmp_path / "bad.node")
