@@ -1,0 +1,182 @@
+"""Exact signs of predicates on rows of one point table, chosen by index arrays.
+
+``IndexedPoints(points)`` validates a point table once; its methods answer batches
+of questions given as index arrays, ``orient2d(a, b, c)`` meaning the signs of
+``orient2d(points[a[i]], points[b[i]], points[c[i]])``.  Answers are the same exact
+signs as :func:`predicates.orient2d_signs` / :func:`predicates.incircle_signs`
+give on the gathered rows; only the route is shorter.  A compiled kernel (numba)
+reads the coordinates straight from the table and runs stage A, the float filter
+of ``vectorized.py`` operation for operation (same formula, same order, IEEE double
+without contraction, so the same bits and the same proof in ``bounds.py``); the
+rows it cannot decide go, gathered, to the ``*_signs`` function, which runs the
+later stages.  This is for callers that ask millions of questions about one table,
+such as the vectorized triangulator, where gathering rows and re-validating them
+cost more than the filter itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._validate import as_coordinate_array, first_nonfinite_row
+from .bounds import INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, UNDERFLOW_GUARD
+from .vectorized import incircle_signs, orient2d_signs
+
+__all__ = ["IndexedPoints"]
+
+_UNDECIDED = np.int8(2)
+# The bounds are passed to the kernels as arguments, not read as globals: numba's
+# cache would keep a compiled constant after bounds.py changed.
+
+
+@njit(cache=True)
+def _orient2d_stage_a(P, a, b, c, out, K):
+    """Stage A of ``vectorized._orient2d_filter`` per row; 2 marks "undecided".
+    Returns the number of undecided rows, or -1 - i for an index out of range in row i."""
+    n = P.shape[0]
+    undecided = 0
+    for i in range(a.size):
+        ia = a[i]
+        ib = b[i]
+        ic = c[i]
+        if ia < 0 or ia >= n or ib < 0 or ib >= n or ic < 0 or ic >= n:
+            return -1 - i
+        x1 = P[ia, 0] - P[ic, 0]
+        y2 = P[ib, 1] - P[ic, 1]
+        x2 = P[ia, 1] - P[ic, 1]
+        y1 = P[ib, 0] - P[ic, 0]
+        left = x1 * y2
+        right = x2 * y1
+        det = left - right
+        bound = (left * left + right * right) * K
+        if det * det > bound:
+            out[i] = 1 if det > 0.0 else -1
+        else:
+            out[i] = 2
+            undecided += 1
+    return undecided
+
+
+@njit(cache=True)
+def _incircle_stage_a(P, a, b, c, d, out, K, guard2, guard1):
+    """Stage A of ``vectorized._incircle_filter`` (``_incircle_terms`` then ``_decide``)
+    per row; 2 marks "undecided".  Returns as :func:`_orient2d_stage_a`."""
+    n = P.shape[0]
+    undecided = 0
+    for i in range(a.size):
+        ia = a[i]
+        ib = b[i]
+        ic = c[i]
+        idd = d[i]
+        if (ia < 0 or ia >= n or ib < 0 or ib >= n or ic < 0 or ic >= n
+                or idd < 0 or idd >= n):
+            return -1 - i
+        dx = P[idd, 0]
+        dy = P[idd, 1]
+        adx = P[ia, 0] - dx
+        ady = P[ia, 1] - dy
+        bdx = P[ib, 0] - dx
+        bdy = P[ib, 1] - dy
+        cdx = P[ic, 0] - dx
+        cdy = P[ic, 1] - dy
+        alift = adx * adx + ady * ady
+        blift = bdx * bdx + bdy * bdy
+        clift = cdx * cdx + cdy * cdy
+        det = (bdx * cdy - cdx * bdy) * alift
+        det = det + (cdx * ady - adx * cdy) * blift
+        det = det + (adx * bdy - bdx * ady) * clift
+        bound = alift * blift
+        bound = bound + blift * clift
+        bound = bound + clift * alift
+        bound = bound * K
+        guard = (alift + blift + clift) * guard2 + guard1
+        bound = bound + guard
+        magnitude = abs(det)
+        if magnitude > bound and magnitude < np.inf:
+            out[i] = 1 if det > 0.0 else -1
+        else:
+            out[i] = 2
+            undecided += 1
+    return undecided
+
+
+class IndexedPoints:
+    """A validated table of 2-D points for batches of exact predicate questions by index.
+
+    ``points``: (N, 2), read by the module's input rule (``as_coordinate_array``);
+    every entry must be finite.  The table is copied, so later changes to
+    ``points`` do not reach it.  Raises ``ValueError`` naming the argument and the
+    lowest bad row otherwise.
+    """
+
+    def __init__(self, points):
+        table = as_coordinate_array("points", points, 2, function="IndexedPoints")
+        bad = first_nonfinite_row(table)
+        if bad is not None:
+            raise ValueError(f"IndexedPoints(): argument points, row {bad}: "
+                             f"coordinates must be finite, got {table[bad].tolist()}")
+        self.points = np.array(table, dtype=np.float64, order="C")
+        self.points.flags.writeable = False
+
+    def __len__(self) -> int:
+        return self.points.shape[0]
+
+    def orient2d(self, a, b, c) -> np.ndarray:
+        """Exact orient2d signs (int8, +1 counterclockwise) of rows ``(a[i], b[i], c[i])``.
+
+        ``a``, ``b``, ``c``: 1-D integer index arrays of one length.  Raises
+        ``ValueError`` for other shapes or dtypes and for an index outside
+        ``[0, N)``, naming the row."""
+        rows = self._indices("orient2d", (("a", a), ("b", b), ("c", c)))
+        out = np.empty(rows[0].size, dtype=np.int8)
+        self._check(_orient2d_stage_a(self.points, *rows, out, ORIENT2D_A_SQUARED_4), "orient2d", rows)
+        return self._finish(out, rows, orient2d_signs)
+
+    def incircle(self, a, b, c, d) -> np.ndarray:
+        """Exact incircle signs (int8, +1 when point ``d[i]`` is inside the circle through
+        ``a[i], b[i], c[i]`` taken counterclockwise).  Arguments and errors as for
+        :meth:`orient2d`."""
+        rows = self._indices("incircle", (("a", a), ("b", b), ("c", c), ("d", d)))
+        out = np.empty(rows[0].size, dtype=np.int8)
+        self._check(_incircle_stage_a(self.points, *rows, out, INCIRCLE_A_LIFTS, 2.0 * UNDERFLOW_GUARD,
+                                      UNDERFLOW_GUARD), "incircle", rows)
+        return self._finish(out, rows, incircle_signs)
+
+    # ---- helpers
+    @staticmethod
+    def _indices(function, named):
+        rows = []
+        size = None
+        for name, value in named:
+            arr = np.asarray(value)
+            if arr.ndim != 1 or arr.dtype.kind not in "iu":
+                raise ValueError(f"IndexedPoints.{function}(): argument {name} must be a 1-D integer "
+                                 f"array, got dtype {arr.dtype} and shape {arr.shape}")
+            if size is None:
+                size = arr.size
+            elif arr.size != size:
+                raise ValueError(f"IndexedPoints.{function}(): argument {name} has {arr.size} rows, "
+                                 f"argument {named[0][0]} has {size}")
+            if arr.dtype != np.int32 and arr.dtype != np.int64:
+                arr = arr.astype(np.int64)
+            rows.append(arr)
+        if len({arr.dtype for arr in rows}) > 1:
+            rows = [arr.astype(np.int64) for arr in rows]
+        return rows
+
+    def _check(self, status, function, rows):
+        if status < 0:
+            i = -1 - status
+            names = "abcd"
+            bad = next(k for k, arr in enumerate(rows) if not 0 <= int(arr[i]) < len(self))
+            raise ValueError(f"IndexedPoints.{function}(): argument {names[bad]}, row {i}: index "
+                             f"{int(rows[bad][i])} is outside [0, {len(self)})")
+        self._undecided = status
+
+    def _finish(self, out, rows, later):
+        if self._undecided:
+            todo = np.flatnonzero(out == _UNDECIDED)
+            P = self.points
+            out[todo] = later(*(P.take(arr.take(todo), axis=0) for arr in rows))
+        return out
