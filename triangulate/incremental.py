@@ -30,6 +30,7 @@ The edges opposite the new point are then flipped while illegal:
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 import predicates
 
@@ -39,25 +40,35 @@ __all__ = ["build", "insertion_order"]
 
 
 def hilbert_index(ix: np.ndarray, iy: np.ndarray, order: int) -> np.ndarray:
-    """Position along the Hilbert curve of side 2**order of integer cells (ix, iy)."""
-    x = ix.astype(np.int64).copy()
-    y = iy.astype(np.int64).copy()
-    d = np.zeros(len(x), dtype=np.int64)
-    s = 1 << (order - 1)
-    while s > 0:
-        rx = (x & s) > 0
-        ry = (y & s) > 0
-        d += s * s * ((3 * rx) ^ ry)
-        # Rotate the quadrant so that the curve's sub-pieces line up.
-        flip = ~ry
-        swap_x = flip & rx
-        x = np.where(swap_x, s - 1 - x, x)
-        y = np.where(swap_x, s - 1 - y, y)
-        x, y = np.where(flip, y, x), np.where(flip, x, y)
-        x &= s - 1
-        y &= s - 1
-        s >>= 1
-    return d
+    """Position along the Hilbert curve of side 2**order of integer cells (ix, iy)
+    (int64 arrays of one length, entries in [0, 2**order))."""
+    return _hilbert(np.ascontiguousarray(ix, dtype=np.int64), np.ascontiguousarray(iy, dtype=np.int64),
+                    int(order))
+
+
+@njit(cache=True)
+def _hilbert(ix, iy, order):
+    out = np.empty(ix.size, dtype=np.int64)
+    for i in range(ix.size):
+        x = ix[i]
+        y = iy[i]
+        d = 0
+        s = 1 << (order - 1)
+        while s > 0:
+            rx = 1 if (x & s) > 0 else 0
+            ry = 1 if (y & s) > 0 else 0
+            d += s * s * ((3 * rx) ^ ry)
+            # Rotate the quadrant so that the curve's sub-pieces line up.
+            if ry == 0:
+                if rx == 1:
+                    x = s - 1 - x
+                    y = s - 1 - y
+                x, y = y, x
+            x &= s - 1
+            y &= s - 1
+            s >>= 1
+        out[i] = d
+    return out
 
 
 def insertion_order(xs: list, ys: list, *, seed: int = 0) -> np.ndarray:

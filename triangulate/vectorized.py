@@ -239,7 +239,7 @@ def _curve_keys(P) -> np.ndarray:
     any magnitude is fine, and only memory locality depends on it."""
     n = len(P)
     y_rank = np.empty(n, dtype=np.int64)
-    y_rank[np.argsort(P[:, 1], kind="stable")] = np.arange(n)
+    y_rank[np.argsort(P[:, 1])] = np.arange(n)
     bits = max(1, min(16, int(np.ceil(np.log2(max(n, 2)) / 2)) + 1))
     cells = 1 << bits
     return hilbert_index((np.arange(n, dtype=np.int64) * cells) // n, (y_rank * cells) // n, bits)
@@ -262,8 +262,8 @@ class _Mesh:
         self.link = np.full(n, -1, dtype=_IDX)
         self.loc = np.full(n, -1, dtype=_IDX)
         self.best = np.full(n_tri_max, -1, dtype=np.int64)
-        self.tstamp = np.zeros(n_tri_max, dtype=np.int64)     # last round / pass that rewrote a triangle
-        self.estamp = np.zeros(3 * n_tri_max, dtype=np.int64)  # last pass that asked about an edge
+        self.tstamp = np.zeros(n_tri_max, dtype=np.int32)     # last round / pass that rewrote a triangle
+        self.estamp = np.zeros(3 * n_tri_max, dtype=np.int32)  # last pass that asked about an edge
         self.stamp = 0
         # work buffers: claims, dirty edges, questions, relocation requests
         self.claim_t = np.empty(n, dtype=_IDX)
@@ -321,7 +321,7 @@ def _build(P, seed):
     # Internally a point's label is its position along a space-filling curve, so that
     # nearby points, and the triangles made from them, sit nearby in memory (the
     # gathers and scatters below are memory-bound); ranks decide the perturbation.
-    rank = np.argsort(_curve_keys(P), kind="stable")
+    rank = np.argsort(_curve_keys(P))   # deterministic; ties only cost locality
     label = np.empty(n, dtype=np.int64)
     label[rank] = np.arange(n)
     P = IndexedPoints(P[rank])
@@ -368,7 +368,7 @@ def _build(P, seed):
     stats = {"batches": mesh.batches, "rounds": mesh.rounds, "flips": mesh.flips,
              "flip_passes": mesh.flip_passes,
              "hull_corners": len(hull)}
-    return rank[V[:m]], W[:3 * m].copy(), stats
+    return rank.take(V[:m]), W[:3 * m].copy(), stats
 
 
 def _walk(mesh, start, q) -> np.ndarray:
@@ -405,7 +405,7 @@ def _renumber(mesh, m):
     while no point is pending (the per-triangle lists are empty)."""
     F, W = mesh.F, mesh.W
     key = np.minimum(np.minimum(F[0:3 * m:3], F[1:3 * m:3]), F[2:3 * m:3])
-    order = np.argsort(key, kind="stable")
+    order = np.argsort(key)
     inv = np.empty(m, dtype=np.int64)
     inv[order] = np.arange(m)
     mesh.V[:m] = mesh.V[:m].take(order, axis=0)
