@@ -161,6 +161,8 @@ class IndexedPoints:
         size = None
         for name, value in named:
             arr = np.asarray(value)
+            if arr.ndim == 1 and arr.size == 0:
+                arr = arr.astype(np.int64)          # [] reads as float64
             if arr.ndim != 1 or arr.dtype.kind not in "iu":
                 raise ValueError(f"IndexedPoints.{function}(): argument {name} must be a 1-D integer "
                                  f"array, got dtype {arr.dtype} and shape {arr.shape}")
