@@ -189,3 +189,20 @@ def test_auto_default_picks_vectorized_from_the_threshold_on():
     tri = triangulate.delaunay(big)
     assert tri.method == "vectorized"
     assert np.array_equal(tri.triangles, triangulate.delaunay(big, method="dc").triangles)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), max_size=200),
+       st.randoms(use_true_random=False))
+def test_canonical_triangles_equal_a_sorted_oracle(rows, rnd):
+    original = list(range(41))
+    rnd.shuffle(original)
+    mapped = [tuple(original[v] for v in row) for row in rows]
+
+    def rotate(t):   # start at the first occurrence of the smallest index, cyclic order kept
+        k = t.index(min(t))
+        return t[k:] + t[:k]
+
+    want = sorted(rotate(t) for t in mapped)
+    got = _common.canonical_triangles(np.array(rows, dtype=np.int64).reshape(-1, 3), np.array(original))
+    assert [tuple(r) for r in got.tolist()] == want

@@ -52,8 +52,8 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
                          f"{', '.join(repr(m) for m in ('auto',) + METHODS)}, got {method!r}")
     prep = prepare(points, "delaunay")
     if method == "auto":
-        method = "vectorized" if len(prep.xs) >= AUTO_VECTORIZED_MIN else "dc"
-    if all_collinear(prep.xs, prep.ys):
+        method = "vectorized" if len(prep.ranked) >= AUTO_VECTORIZED_MIN else "dc"
+    if all_collinear(prep.ranked[:, 0], prep.ranked[:, 1]):
         return degenerate_result(prep, method)
     if method == "dc":
         frame_keys = _quarter_turn_ranks(prep.xs, prep.ys)
@@ -63,9 +63,7 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
         vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
         ranked, hull = incremental.extract(vert, twin, inf)
     else:
-        ranked_points = np.column_stack([np.asarray(prep.xs, dtype=np.float64),
-                                         np.asarray(prep.ys, dtype=np.float64)])
-        verts, twins, _ = vectorized.build(ranked_points, seed=seed)
+        verts, twins, _ = vectorized.build(prep.ranked, seed=seed)
         ranked, hull = vectorized.extract(verts, twins)
     triangles = canonical_triangles(ranked, prep.original)
     hull = prep.original[np.asarray(rotate_hull(hull), dtype=np.int64)]

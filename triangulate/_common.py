@@ -10,8 +10,10 @@ depends only on the points' coordinates, never on the input order.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
+from numba import njit
 
 import predicates
 
@@ -24,17 +26,26 @@ class Prepared:
     """Validated input relabelled by lexicographic rank.
 
     ``points``: the validated float64 (n, 2) input, in input order.
-    ``xs``, ``ys``: Python float lists of the distinct points in lexicographic order.
+    ``ranked``: float64 (k, 2), the distinct points in lexicographic order (read-only).
+    ``xs``, ``ys``: the same as Python float lists (made on first use: the
+    scalar triangulators want them, the vectorized one does not).
     ``original``: int64 array, ``original[r]`` is the input index of the point of rank r
     (the smallest input index among its exact duplicates).
     ``duplicates``: ``{dropped_input_index: kept_input_index}``.
     """
 
     points: np.ndarray
-    xs: list
-    ys: list
+    ranked: np.ndarray
     original: np.ndarray
     duplicates: dict = field(default_factory=dict)
+
+    @cached_property
+    def xs(self) -> list:
+        return self.ranked[:, 0].tolist()
+
+    @cached_property
+    def ys(self) -> list:
+        return self.ranked[:, 1].tolist()
 
 
 def prepare(points, function: str) -> Prepared:
@@ -54,7 +65,7 @@ def prepare(points, function: str) -> Prepared:
     arr.setflags(write=False)
     n = len(arr)
     if n == 0:
-        return Prepared(arr, [], [], np.zeros(0, dtype=np.int64), {})
+        return Prepared(arr, np.zeros((0, 2)), np.zeros(0, dtype=np.int64), {})
     # Stable: equal points keep increasing input indices, so a group's first is its smallest.
     order = np.lexsort((arr[:, 1], arr[:, 0])).astype(np.int64)
     ranked = arr[order]
@@ -66,15 +77,17 @@ def prepare(points, function: str) -> Prepared:
         dropped = np.flatnonzero(same)
         duplicates = dict(zip(order[dropped].tolist(), order[group_start[dropped]].tolist()))
     keep = ~same
-    distinct = ranked[keep]
-    return Prepared(arr, distinct[:, 0].tolist(), distinct[:, 1].tolist(), order[keep], duplicates)
+    distinct = ranked[keep] if len(duplicates) else ranked
+    distinct.setflags(write=False)
+    return Prepared(arr, distinct, order[keep], duplicates)
 
 
-def all_collinear(xs: list, ys: list) -> bool:
-    """True when the distinct points (at least two of them) lie on one line (exact test)."""
+def all_collinear(xs, ys) -> bool:
+    """True when the distinct points (at least two of them) lie on one line (exact test).
+    ``xs``, ``ys``: their coordinates in lexicographic order (lists or arrays)."""
     if len(xs) < 3:
         return True
-    pts = np.column_stack([np.asarray(xs), np.asarray(ys)])
+    pts = np.column_stack([np.asarray(xs, dtype=np.float64), np.asarray(ys, dtype=np.float64)])
     first = np.broadcast_to(pts[0], pts.shape)
     last = np.broadcast_to(pts[-1], pts.shape)   # rank extremes: distinct, so they span the line
     return not predicates.orient2d_signs(first, last, pts).any()
@@ -139,11 +152,55 @@ def canonical_triangles(ranked_triangles, original: np.ndarray) -> np.ndarray:
     tri = np.asarray(ranked_triangles, dtype=np.int64).reshape(-1, 3)
     if len(tri) == 0:
         return np.zeros((0, 3), dtype=np.int64)
-    tri = original[tri]
-    shift = np.argmin(tri, axis=1)
-    rows = np.arange(len(tri))[:, None]
-    tri = tri[rows, (shift[:, None] + np.arange(3)) % 3]
-    return np.ascontiguousarray(tri[np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))])
+    return _canonical(np.ascontiguousarray(tri), np.ascontiguousarray(original, dtype=np.int64))
+
+
+@njit(cache=True)
+def _canonical(tri, original):
+    """``canonical_triangles`` in one pass: rotate, then sort rows by a counting sort
+    on the first index and an insertion sort of each (short) bucket."""
+    m = tri.shape[0]
+    rot = np.empty((m, 3), dtype=np.int64)
+    top = 0
+    for i in range(m):
+        a = original[tri[i, 0]]
+        b = original[tri[i, 1]]
+        c = original[tri[i, 2]]
+        if a <= b and a <= c:
+            pass
+        elif b <= c:
+            a, b, c = b, c, a
+        else:
+            a, b, c = c, a, b
+        rot[i, 0] = a
+        rot[i, 1] = b
+        rot[i, 2] = c
+        top = max(top, a)
+    start = np.zeros(top + 2, dtype=np.int64)
+    for i in range(m):
+        start[rot[i, 0] + 1] += 1
+    for v in range(top + 1):
+        start[v + 1] += start[v]
+    fill = start.copy()
+    out = np.empty((m, 3), dtype=np.int64)
+    for i in range(m):
+        k = fill[rot[i, 0]]
+        fill[rot[i, 0]] += 1
+        out[k, 0] = rot[i, 0]
+        out[k, 1] = rot[i, 1]
+        out[k, 2] = rot[i, 2]
+    for v in range(top + 1):
+        for k in range(start[v] + 1, start[v + 1]):
+            b = out[k, 1]
+            c = out[k, 2]
+            j = k - 1
+            while j >= start[v] and (out[j, 1] > b or (out[j, 1] == b and out[j, 2] > c)):
+                out[j + 1, 1] = out[j, 1]
+                out[j + 1, 2] = out[j, 2]
+                j -= 1
+            out[j + 1, 1] = b
+            out[j + 1, 2] = c
+    return out
 
 
 @dataclass(frozen=True)
