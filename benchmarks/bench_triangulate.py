@@ -164,6 +164,18 @@ def _peak_memory_mb(name, n, seed, family="uniform"):
     return json.loads(out.stdout.strip().splitlines()[-1])["peak_increase_kib"] / 1024
 
 
+def _startup_seconds() -> float:
+    """Seconds of the first 100-point vectorized build in a fresh interpreter, after imports."""
+    code = ("import time, numpy, triangulate; p = numpy.random.default_rng(0).random((100, 2)); "
+            "t = time.perf_counter(); triangulate.delaunay(p, method='vectorized'); "
+            "print(time.perf_counter() - t)")
+    env = dict(os.environ)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False)
+    return float(out.stdout.strip().splitlines()[-1]) if out.returncode == 0 else float("nan")
+
+
 def _available(builders):
     usable = {}
     for name, build in builders.items():
@@ -227,8 +239,7 @@ def _profile_line(points) -> str:
     """One profiled vectorized build: seconds per phase, predicates' share in brackets."""
     from triangulate import _common, vectorized
     prep = _common.prepare(points, "delaunay")
-    ranked = np.column_stack([np.asarray(prep.xs), np.asarray(prep.ys)])
-    _, _, stats = vectorized.build(ranked, profile=True)
+    _, _, stats = vectorized.build(prep.ranked, profile=True)
     prof = stats.pop("profile")
     total = sum(p["seconds"] for p in prof.values())
     pred = sum(p["predicates"] for p in prof.values())
@@ -249,6 +260,8 @@ def vectorized_table(sizes, side, repeat, seed) -> tuple[str, bool]:
     met = True
     verdicts = []
     skipped = []
+    for build in builders.values():          # imports and first-call set-up, for every builder
+        build(_points(100, seed))
     for family, n in cases:
         points = _points(n, seed, family)
         case_builders = dict(builders)
@@ -290,6 +303,8 @@ def vectorized_table(sizes, side, repeat, seed) -> tuple[str, bool]:
     lines += verdicts + skipped
     lines.append("peak MB: peak resident set size during the build minus the resident size before it, "
                  "in a fresh subprocess per builder (Linux VmHWM after resetting it)")
+    lines.append(f"one-time start-up of the compiled kernels (numba, cache warm) in a fresh process: "
+                 f"{_startup_seconds():.2f} s; excluded above, as every builder's first call is")
     lines.append("where the vectorized build spends its time (a separate profiled run per case; seconds):")
     lines += profiles
     return "\n".join(lines), met
@@ -329,9 +344,9 @@ def growth_table(sizes, seed) -> str:
     for family in GROWTH_FAMILIES:
         for n in sizes:
             prep = _common.prepare(_family_points(family, n, seed), "delaunay")
-            if _common.all_collinear(prep.xs, prep.ys):
+            if _common.all_collinear(prep.ranked[:, 0], prep.ranked[:, 1]):
                 continue
-            ranked = np.column_stack([np.asarray(prep.xs), np.asarray(prep.ys)])
+            ranked = prep.ranked
             _, _, st = vectorized.build(ranked)
             lines.append(f"{family:<14}{n:>9}{len(ranked):>10}{st['batches']:>9}{st['rounds']:>8}"
                          f"{st['flip_passes']:>13}{st['flips'] / len(ranked):>13.2f}")
