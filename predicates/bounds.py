@@ -146,6 +146,16 @@ INSPHERE_C = (71.0 + 1408.0 * _E) * _E * _E
 # the rounding of the guard itself needs no separate argument).
 UNDERFLOW_GUARD = 2.0 ** -1070
 
+# The incircle filters' guard, ((alift + blift + clift) * 2 * UNDERFLOW_GUARD
+# + UNDERFLOW_GUARD), is subnormal for everyday rows, and subnormal arithmetic
+# costs ~100 cycles.  Where the computed bound is >= INCIRCLE_GUARD_FREE_BOUND and
+# the computed lift sum is <= INCIRCLE_GUARD_FREE_LIFTS, the computed guard is at
+# most fl(2**60 * 2**-1069) + 2**-1070 < 2**-1008, less than half an ulp of any
+# double >= 2**-900 (2**-953): adding it rounds back to the bound.  Skipping it
+# there gives the same bits, so the same decisions and the same proof.
+INCIRCLE_GUARD_FREE_BOUND = 2.0 ** -900
+INCIRCLE_GUARD_FREE_LIFTS = 2.0 ** 60
+
 # The adaptive stages B, C and D stay exact while every intermediate value is
 # either zero or between 2**-900 and 2**1000.  Every input is an integer multiple
 # of u = ulp(smallest nonzero |input|) >= 2**(low - 52), every intermediate of a

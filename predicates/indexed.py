@@ -20,14 +20,13 @@ import numpy as np
 from numba import njit
 
 from ._validate import as_coordinate_array, first_nonfinite_row
-from .bounds import INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, UNDERFLOW_GUARD
+from .bounds import (INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS,
+                     ORIENT2D_A_SQUARED_4, UNDERFLOW_GUARD)
 from .vectorized import incircle_signs, orient2d_signs
 
 __all__ = ["IndexedPoints"]
 
 _UNDECIDED = np.int8(2)
-_GUARD_FREE_BOUND = 2.0 ** -900     # see _incircle_stage_a (constants of this file only)
-_GUARD_FREE_LIFTS = 2.0 ** 60
 # The bounds are passed to the kernels as arguments, not read as globals: numba's
 # cache would keep a compiled constant after bounds.py changed.
 
@@ -61,7 +60,7 @@ def _orient2d_stage_a(P, a, b, c, out, K):
 
 
 @njit(cache=True)
-def _incircle_stage_a(P, a, b, c, d, out, K, guard2, guard1, guarded):
+def _incircle_stage_a(P, a, b, c, d, out, K, guard2, guard1, free_bound, free_lifts, guarded):
     """Stage A of ``vectorized._incircle_filter`` (``_incircle_terms`` then ``_decide``)
     per row; 2 marks "undecided".  Returns as :func:`_orient2d_stage_a`."""
     n = P.shape[0]
@@ -93,13 +92,10 @@ def _incircle_stage_a(P, a, b, c, d, out, K, guard2, guard1, guarded):
         bound = bound + clift * alift
         bound = bound * K
         lifts = alift + blift + clift
-        # The underflow guard is subnormal for everyday inputs, and subnormal arithmetic
-        # costs ~100 cycles.  When bound >= 2**-900 and lifts <= 2**60 the computed
-        # guard is below 2**-1008, less than half an ulp of bound, so adding it would
-        # round back to bound: skipping it then gives the same bits.
-        # (The count is a store, which keeps the compiler from computing the guard on
-        # every row and selecting it afterwards.)
-        if not (bound >= _GUARD_FREE_BOUND and lifts <= _GUARD_FREE_LIFTS):
+        # The guard only where it can change the bound (bounds.INCIRCLE_GUARD_FREE_*:
+        # the same bits).  The count is a store, which keeps the compiler from
+        # computing the subnormal guard on every row and selecting it afterwards.
+        if not (bound >= free_bound and lifts <= free_lifts):
             bound = bound + (lifts * guard2 + guard1)
             guarded[0] += 1
         magnitude = abs(det)
@@ -151,7 +147,8 @@ class IndexedPoints:
         out = np.empty(rows[0].size, dtype=np.int8)
         guarded = np.zeros(1, dtype=np.int64)
         self._check(_incircle_stage_a(self.points, *rows, out, INCIRCLE_A_LIFTS, 2.0 * UNDERFLOW_GUARD,
-                                      UNDERFLOW_GUARD, guarded), "incircle", rows)
+                                      UNDERFLOW_GUARD, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS,
+                                      guarded), "incircle", rows)
         return self._finish(out, rows, incircle_signs)
 
     # ---- helpers

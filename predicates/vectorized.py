@@ -41,7 +41,8 @@ import numpy as np
 
 from ._validate import as_coordinate_array
 from .bounds import (
-    INCIRCLE_A, INCIRCLE_A_LIFTS, ORIENT2D_A, ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
+    INCIRCLE_A, INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS, ORIENT2D_A,
+    ORIENT2D_A_SQUARED_4, ORIENT2D_B, UNDERFLOW_GUARD,
     ORIENT2D_RANGE,
 )
 from . import exact as _exact_formulas
@@ -249,11 +250,15 @@ def _incircle_terms(adx, ady, bdx, bdy, cdx, cdy):
     bound += blift * clift
     bound += clift * alift
     bound *= INCIRCLE_A_LIFTS
-    guard = alift + blift
-    guard += clift
-    guard *= 2.0 * UNDERFLOW_GUARD
-    guard += UNDERFLOW_GUARD
-    bound += guard
+    # the underflow guard, only on the rows where it can change the bound (the same
+    # bits: bounds.INCIRCLE_GUARD_FREE_*); it is subnormal, hence slow, elsewhere
+    lifts = alift + blift
+    lifts += clift
+    need = np.flatnonzero(~((bound >= INCIRCLE_GUARD_FREE_BOUND) & (lifts <= INCIRCLE_GUARD_FREE_LIFTS)))
+    if need.size:
+        guard = lifts[need] * (2.0 * UNDERFLOW_GUARD)
+        guard += UNDERFLOW_GUARD
+        bound[need] += guard
     return det, bound
 
 

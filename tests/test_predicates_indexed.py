@@ -9,7 +9,8 @@ import pytest
 import predicates as P
 from predicates import exact as E
 from predicates import vectorized as V
-from predicates.bounds import INCIRCLE_A_LIFTS, ORIENT2D_A_SQUARED_4, UNDERFLOW_GUARD
+from predicates.bounds import (INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS,
+                               ORIENT2D_A_SQUARED_4, UNDERFLOW_GUARD)
 from predicates.indexed import IndexedPoints, _incircle_stage_a, _orient2d_stage_a
 from test_vectorized_filters import palette_block
 
@@ -79,7 +80,7 @@ def test_compiled_stage_a_decides_exactly_the_rows_the_numpy_filter_decides(name
         else:
             guarded = np.zeros(1, dtype=np.int64)
             _incircle_stage_a(table, *rows, out, INCIRCLE_A_LIFTS, 2.0 * UNDERFLOW_GUARD, UNDERFLOW_GUARD,
-                              guarded)
+                              INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS, guarded)
             with np.errstate(all="ignore"):
                 det, decided = V._incircle_filter([block[:, j] for j in range(8)])
         assert ((out != 2) == decided).all()
@@ -92,7 +93,7 @@ def test_incircle_underflow_guard_is_applied_where_it_matters():
     table, rows = _table_and_rows(block, 4)
     guarded = np.zeros(1, dtype=np.int64)
     _incircle_stage_a(table, *rows, np.empty(100, dtype=np.int8), INCIRCLE_A_LIFTS, 2.0 * UNDERFLOW_GUARD,
-                      UNDERFLOW_GUARD, guarded)
+                      UNDERFLOW_GUARD, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS, guarded)
     assert guarded[0] == 100
 
 
@@ -142,7 +143,8 @@ def test_skipping_the_guard_is_exactly_what_adding_it_would_give():
     # The compiled filter skips the underflow guard where bound >= _GUARD_FREE_BOUND and
     # lifts <= _GUARD_FREE_LIFTS, claiming fl(bound + guard) == bound there; check the
     # claim on rows whose scales sweep the region where the guard stops being absorbed.
-    from predicates.indexed import _GUARD_FREE_BOUND, _GUARD_FREE_LIFTS
+    from predicates.bounds import INCIRCLE_GUARD_FREE_BOUND as _GUARD_FREE_BOUND
+    from predicates.bounds import INCIRCLE_GUARD_FREE_LIFTS as _GUARD_FREE_LIFTS
     skipped = 0
     for e in list(range(-230, -280, -2)) + [0, 29, 30, 31]:
         block = _near_cocircular(5, 4000, 2.0 ** e)
@@ -157,3 +159,18 @@ def test_skipping_the_guard_is_exactly_what_adding_it_would_give():
         assert (with_guard[skip] == bound[skip]).all(), e
         skipped += int(skip.sum())
     assert skipped > 0
+
+
+def test_numpy_incircle_bound_has_the_bits_of_the_always_guarded_formula():
+    # vectorized._incircle_terms adds the guard only where it can matter; its bound must
+    # equal, bit for bit (NaN where NaN), the formula that adds it on every row.
+    for block in _blocks("incircle"):
+        ax, ay, bx, by, cx, cy, dx, dy = block.T
+        with np.errstate(all="ignore"):
+            diffs = (ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy)
+            _, bound = V._incircle_terms(*diffs)
+            adx, ady, bdx, bdy, cdx, cdy = diffs
+            al, bl, cl = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
+            want = (al * bl + bl * cl + cl * al) * INCIRCLE_A_LIFTS
+            want = want + ((al + bl + cl) * (2.0 * UNDERFLOW_GUARD) + UNDERFLOW_GUARD)
+        assert np.array_equal(bound, want, equal_nan=True)
