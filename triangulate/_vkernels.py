@@ -92,6 +92,45 @@ def fill_lists(pend, where, loc, head, link):
         head[t] = q
 
 
+@njit(cache=True)
+def renumber(F, W, m, n):
+    """Reorder triangles 0..m-1 by their smallest vertex label (a curve position), a
+    counting sort on labels 0..n-1, so that triangles near in the plane are near in
+    memory; twins follow.  Only while no point is pending (the lists are empty)."""
+    count = np.zeros(n + 1, dtype=np.int64)
+    key = np.empty(m, dtype=np.int64)
+    for t in range(m):
+        k = min(F[3 * t], min(F[3 * t + 1], F[3 * t + 2]))
+        key[t] = k
+        count[k + 1] += 1
+    for v in range(n):
+        count[v + 1] += count[v]
+    inv = np.empty(m, dtype=np.int64)
+    for t in range(m):
+        inv[t] = count[key[t]]
+        count[key[t]] += 1
+    Fn = np.empty(3 * m, dtype=F.dtype)
+    Wn = np.empty(3 * m, dtype=W.dtype)
+    for t in range(m):
+        i = inv[t]
+        for j in range(3):
+            Fn[3 * i + j] = F[3 * t + j]
+            tw = W[3 * t + j]
+            Wn[3 * i + j] = -1 if tw < 0 else 3 * inv[tw // 3] + tw % 3
+    F[:3 * m] = Fn
+    W[:3 * m] = Wn
+
+
+@njit(cache=True, inline="always")
+def _new_slot(s, head, best, estamp):
+    """A fresh triangle slot: empty point list, no claim, no edge asked about yet."""
+    head[s] = -1
+    best[s] = -1
+    estamp[3 * s] = 0
+    estamp[3 * s + 1] = 0
+    estamp[3 * s + 2] = 0
+
+
 # --------------------------------------------------------------------------- insertion
 
 @njit(cache=True)
@@ -144,7 +183,7 @@ def _queue_points(head, link, t, skip, x, y, c0, c1, c2, nq, nr, rq, rrow, rcand
 
 @njit(cache=True)
 def split_round(F, W, head, link, loc, stamp, round_id, ct, cp, signs, m,
-                dirty, rq, rrow, rcand, rows):
+                dirty, rq, rrow, rcand, rows, best, estamp):
     """Insert the claimed points ``cp`` into their triangles ``ct``, one claim after
     the other, skipping any claim whose triangle (or, for a point on an edge, the
     triangle across it) another claim of this round already rewrote.
@@ -180,6 +219,8 @@ def split_round(F, W, head, link, loc, stamp, round_id, ct, cp, signs, m,
             n1 = m
             n2 = m + 1
             m += 2
+            _new_slot(n1, head, best, estamp)
+            _new_slot(n2, head, best, estamp)
             # (a, b, p) stays in t, (b, c, p) in n1, (c, a, p) in n2
             F[3 * t + 2] = p
             F[3 * n1] = b
@@ -223,6 +264,7 @@ def split_round(F, W, head, link, loc, stamp, round_id, ct, cp, signs, m,
             w_ca = W[_prev(h)]
             s_ca = m
             m += 1
+            _new_slot(s_ca, head, best, estamp)
             # (b, c, p) in t, (c, a, p) in s_ca; across the edge u = (b, a, d) becomes
             # (a, d, p) in u and (d, b, p) in s_db
             F[3 * t] = b
@@ -248,6 +290,7 @@ def split_round(F, W, head, link, loc, stamp, round_id, ct, cp, signs, m,
                 w_db = W[_prev(g)]
                 s_db = m
                 m += 1
+                _new_slot(s_db, head, best, estamp)
                 F[3 * u] = a
                 F[3 * u + 1] = d
                 F[3 * u + 2] = p

@@ -257,11 +257,13 @@ class _Mesh:
         self.P = P
         self.V = np.zeros((n_tri_max, 3), dtype=_IDX)
         self.F = self.V.reshape(-1)         # flat view: vertex of half-edge h is F[h]
-        self.W = np.full(3 * n_tri_max, -1, dtype=_IDX)
-        self.head = np.full(n_tri_max, -1, dtype=_IDX)
-        self.link = np.full(n, -1, dtype=_IDX)
-        self.loc = np.full(n, -1, dtype=_IDX)
-        self.best = np.full(n_tri_max, -1, dtype=np.int64)
+        # Slots are initialised when they come into use (the ears here, later ones by
+        # _vkernels._new_slot): touching 2n triangles up front costs more than it saves.
+        self.W = np.empty(3 * n_tri_max, dtype=_IDX)
+        self.head = np.empty(n_tri_max, dtype=_IDX)
+        self.link = np.empty(n, dtype=_IDX)
+        self.loc = np.empty(n, dtype=_IDX)
+        self.best = np.empty(n_tri_max, dtype=np.int64)
         self.tstamp = np.zeros(n_tri_max, dtype=np.int32)     # last round / pass that rewrote a triangle
         self.estamp = np.zeros(3 * n_tri_max, dtype=np.int32)  # last pass that asked about an edge
         self.stamp = 0
@@ -333,6 +335,8 @@ def _build(P, seed):
     m = len(init)
     V[:m] = init
     W[:3 * m] = _twins(init)
+    mesh.head[:m] = -1
+    mesh.best[:m] = -1
     mesh.m = m
     is_corner = np.zeros(n, dtype=bool)
     is_corner[hull] = True
@@ -350,7 +354,7 @@ def _build(P, seed):
         if done == 0:
             start = np.full(pend.size, m - 1, dtype=np.int64)
         else:
-            _renumber(mesh, m)          # no point is pending between batches
+            _k.renumber(mesh.F, mesh.W, m, n)     # no point is pending between batches
             mesh.vtri[mesh.F[:3 * m]] = np.arange(3 * m) // 3
             near = np.searchsorted(inserted, pend).clip(0, inserted.size - 1)
             start = mesh.vtri[inserted[near]]
@@ -399,21 +403,6 @@ def _walk(mesh, start, q) -> np.ndarray:
     return where
 
 
-def _renumber(mesh, m):
-    """Reorder the triangles by their smallest vertex label (a curve position), so
-    that triangles near in the plane are near in memory; twins follow.  Only called
-    while no point is pending (the per-triangle lists are empty)."""
-    F, W = mesh.F, mesh.W
-    key = np.minimum(np.minimum(F[0:3 * m:3], F[1:3 * m:3]), F[2:3 * m:3])
-    order = np.argsort(key)
-    inv = np.empty(m, dtype=np.int64)
-    inv[order] = np.arange(m)
-    mesh.V[:m] = mesh.V[:m].take(order, axis=0)
-    tw = W[:3 * m].reshape(m, 3).take(order, axis=0)
-    has = tw >= 0
-    W[:3 * m] = np.where(has, 3 * inv.take(np.where(has, tw, 0) // 3) + tw % 3, -1).ravel()
-
-
 def _insert_round(mesh, m, pend):
     """One round of insertions: every triangle with uninserted points claims one; claims
     that do not conflict split their triangles (``_vkernels.split_round``).  Returns
@@ -426,7 +415,7 @@ def _insert_round(mesh, m, pend):
                     np.concatenate([cp, cp, cp])).reshape(3, c)
     m, _, nd, nq, nr = _k.split_round(mesh.F, mesh.W, mesh.head, mesh.link, mesh.loc, mesh.tstamp,
                                       mesh.next_stamp(), ct, cp, signs, m, mesh.dirty, mesh.rq,
-                                      mesh.rrow, mesh.rcand, mesh.rows)
+                                      mesh.rrow, mesh.rcand, mesh.rows, mesh.best, mesh.estamp)
     _phase("relocate")
     mesh.relocate(nq, nr)
     _phase("insert")
