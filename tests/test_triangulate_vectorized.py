@@ -58,6 +58,18 @@ def test_identical_to_dc_on_adversarial_families(name, points):
     check_triangulation(tri, exact_area=len(tri.triangles) < 3000)
 
 
+@pytest.mark.parametrize("name, points", list(_families()), ids=lambda v: v if isinstance(v, str) else "")
+def test_many_batches_identical_to_dc(name, points, monkeypatch):
+    # Real inputs reach a second batch only past 4096 points; a first batch of 16
+    # sends every family through the later batches' path (renumbering, walks from
+    # the nearest inserted point, lists refilled) many times.
+    monkeypatch.setattr(vectorized, "_FIRST_BATCH", 16)
+    tri = same_as_dc(points, seed=3)
+    _, _, stats = vectorized.build(_common.prepare(points, "t").ranked)
+    inner = len(_common.prepare(points, "t").ranked) - stats["hull_corners"]
+    assert stats["batches"] >= 3 or inner < 100     # (points on a circle are all corners)
+
+
 def test_subnormal_points():
     pts = np.array([[0, 0], [3, 0], [0, 2], [1, 1], [2, 1], [5, 5], [4, 1]], dtype=np.float64) * 5e-324
     same_as_dc(pts)
