@@ -205,8 +205,17 @@ def test_auto_default_picks_vectorized_from_the_threshold_on():
 
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), max_size=200),
-       st.randoms(use_true_random=False))
-def test_canonical_triangles_equal_a_sorted_oracle(rows, rnd):
+       st.randoms(use_true_random=False), st.sampled_from([1, 1 << 15]))
+def test_canonical_triangles_equal_a_sorted_oracle(rows, rnd, compiled_from):
+    # both paths: compiled (from 1 triangle on) and numpy (the default below 2**15)
+    _common.COMPILED_CANONICAL_MIN, saved = compiled_from, _common.COMPILED_CANONICAL_MIN
+    try:
+        _check_canonical(rows, rnd)
+    finally:
+        _common.COMPILED_CANONICAL_MIN = saved
+
+
+def _check_canonical(rows, rnd):
     original = list(range(41))
     rnd.shuffle(original)
     mapped = [tuple(original[v] for v in row) for row in rows]

@@ -152,7 +152,16 @@ def canonical_triangles(ranked_triangles, original: np.ndarray) -> np.ndarray:
     tri = np.asarray(ranked_triangles, dtype=np.int64).reshape(-1, 3)
     if len(tri) == 0:
         return np.zeros((0, 3), dtype=np.int64)
-    return _canonical(np.ascontiguousarray(tri), np.ascontiguousarray(original, dtype=np.int64))
+    if len(tri) >= COMPILED_CANONICAL_MIN:
+        return _canonical(np.ascontiguousarray(tri), np.ascontiguousarray(original, dtype=np.int64))
+    # small outputs in numpy: the compiled kernel's first call in a process costs ~0.7 s
+    tri = original[tri]
+    shift = np.argmin(tri, axis=1)
+    tri = tri[np.arange(len(tri))[:, None], (shift[:, None] + np.arange(3)) % 3]
+    return np.ascontiguousarray(tri[np.lexsort((tri[:, 2], tri[:, 1], tri[:, 0]))])
+
+
+COMPILED_CANONICAL_MIN = 1 << 15     # triangles from which canonical_triangles runs compiled
 
 
 @njit(cache=True)
