@@ -15,7 +15,9 @@ and return a float with the exact sign; ``*_signs`` take arrays of points and
 return int8 signs; ``predicates.exact`` computes with gmpy2 alone;
 ``predicates.staged`` runs Shewchuk's full stage sequence for every
 predicate (the reference behind the stage statistics); ``predicates.naive`` holds deliberately non-robust float versions for tests
-and fuzz targets.
+and fuzz targets.  ``predicates.indexed.IndexedPoints`` answers batches of
+orient2d/incircle questions by index into one validated point table (compiled
+stage A; imported on its own, as it loads numba).
 """
 
 from .adaptive import (
