@@ -31,6 +31,11 @@ _UNDECIDED = np.int8(2)
 # cache would keep a compiled constant after bounds.py changed.
 
 
+@njit(cache=True, inline="always")
+def _inside(index, n):
+    return 0 <= index < n
+
+
 @njit(cache=True)
 def _orient2d_stage_a(P, a, b, c, out, K):
     """Stage A of ``vectorized._orient2d_filter`` per row; 2 marks "undecided".
@@ -41,7 +46,7 @@ def _orient2d_stage_a(P, a, b, c, out, K):
         ia = a[i]
         ib = b[i]
         ic = c[i]
-        if ia < 0 or ia >= n or ib < 0 or ib >= n or ic < 0 or ic >= n:
+        if not (_inside(ia, n) and _inside(ib, n) and _inside(ic, n)):
             return -1 - i
         x1 = P[ia, 0] - P[ic, 0]
         y2 = P[ib, 1] - P[ic, 1]
@@ -70,8 +75,7 @@ def _incircle_stage_a(P, a, b, c, d, out, K, guard2, guard1, free_bound, free_li
         ib = b[i]
         ic = c[i]
         idd = d[i]
-        if (ia < 0 or ia >= n or ib < 0 or ib >= n or ic < 0 or ic >= n
-                or idd < 0 or idd >= n):
+        if not (_inside(ia, n) and _inside(ib, n) and _inside(ic, n) and _inside(idd, n)):
             return -1 - i
         dx = P[idd, 0]
         dy = P[idd, 1]

@@ -133,6 +133,31 @@ def _new_slot(s, head, best, estamp):
 
 # --------------------------------------------------------------------------- insertion
 
+@njit(cache=True, inline="always")
+def _split_side(F, W, head, best, estamp, h, p, s):
+    """One side of an edge split: the triangle of half-edge h = P0->P1 (apex A), with
+    p on h, becomes (P1, A, p) and the fresh slot s gets (A, P0, p); both are linked
+    to their outer neighbours and to each other (the caller links the sides across
+    h).  Returns A."""
+    x = h // 3
+    p0 = F[h]
+    p1 = F[_next(h)]
+    apex = F[_prev(h)]
+    w_out1 = W[_next(h)]
+    w_out0 = W[_prev(h)]
+    _new_slot(s, head, best, estamp)
+    F[3 * x] = p1
+    F[3 * x + 1] = apex
+    F[3 * x + 2] = p
+    F[3 * s] = apex
+    F[3 * s + 1] = p0
+    F[3 * s + 2] = p
+    _link(W, 3 * x, w_out1)
+    _link(W, 3 * s, w_out0)
+    _link(W, 3 * x + 1, 3 * s + 2)
+    return apex
+
+
 @njit(cache=True)
 def claims(pend, loc, best, out_t, out_p):
     """Every triangle holding uninserted points claims one: the point of largest
@@ -257,25 +282,11 @@ def split_round(F, W, head, link, loc, stamp, round_id, ct, cp, signs, m,
                 u = g // 3
                 if stamp[u] == round_id:
                     continue
-            a = F[h]
-            b = F[_next(h)]
-            c = F[_prev(h)]
-            w_bc = W[_next(h)]
-            w_ca = W[_prev(h)]
+            # t = (a, b, c) with p on a->b becomes (b, c, p), plus (c, a, p) in s_ca;
+            # across the edge u = (b, a, d) becomes (a, d, p), plus (d, b, p) in s_db
             s_ca = m
             m += 1
-            _new_slot(s_ca, head, best, estamp)
-            # (b, c, p) in t, (c, a, p) in s_ca; across the edge u = (b, a, d) becomes
-            # (a, d, p) in u and (d, b, p) in s_db
-            F[3 * t] = b
-            F[3 * t + 1] = c
-            F[3 * t + 2] = p
-            F[3 * s_ca] = c
-            F[3 * s_ca + 1] = a
-            F[3 * s_ca + 2] = p
-            _link(W, 3 * t, w_bc)
-            _link(W, 3 * s_ca, w_ca)
-            _link(W, 3 * t + 1, 3 * s_ca + 2)
+            c = _split_side(F, W, head, best, estamp, h, p, s_ca)
             stamp[t] = round_id
             stamp[s_ca] = round_id
             dirty[nd] = 3 * t
@@ -285,23 +296,11 @@ def split_round(F, W, head, link, loc, stamp, round_id, ct, cp, signs, m,
             y[0] = c
             nq, nr = _queue_points(head, link, t, p, x, y, t, s_ca, -1, nq, nr, rq, rrow, rcand, rows)
             if u >= 0:
-                d = F[_prev(g)]
-                w_ad = W[_next(g)]
-                w_db = W[_prev(g)]
                 s_db = m
                 m += 1
-                _new_slot(s_db, head, best, estamp)
-                F[3 * u] = a
-                F[3 * u + 1] = d
-                F[3 * u + 2] = p
-                F[3 * s_db] = d
-                F[3 * s_db + 1] = b
-                F[3 * s_db + 2] = p
-                _link(W, 3 * u, w_ad)
-                _link(W, 3 * s_db, w_db)
-                _link(W, 3 * u + 1, 3 * s_db + 2)
-                _link(W, 3 * u + 2, 3 * s_ca + 1)
-                _link(W, 3 * s_db + 1, 3 * t + 2)
+                d = _split_side(F, W, head, best, estamp, g, p, s_db)
+                _link(W, 3 * u + 2, 3 * s_ca + 1)      # p->a / a->p
+                _link(W, 3 * s_db + 1, 3 * t + 2)      # b->p / p->b
                 stamp[u] = round_id
                 stamp[s_db] = round_id
                 dirty[nd] = 3 * u
