@@ -23,6 +23,7 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,9 +34,10 @@ from . import strategies as _strategies
 from .executors import batch_ranges, open_executor, run_batches
 from .shrink import ShrinkStats, shrink_points
 from .targets import TARGET_ERRORS, make_runner, resolve_target, run_target
+from .targets3d import TARGETS_3D
 
 __all__ = ["Verdict", "judge", "case_points", "CampaignConfig", "CampaignResult", "run_campaign",
-           "replay", "format_summary", "VERIFY_CHECKS"]
+           "replay", "format_summary", "VERIFY_CHECKS", "Space", "PLANE", "space_of"]
 
 VERIFY_CHECKS = ("input", "orientation", "edges", "vertices", "coverage", "hull", "euler", "delaunay")
 _CHUNK = 8  # cases per task handed to a worker process
@@ -59,11 +61,15 @@ class Verdict:
         return bool(self.checks)
 
 
-def judge(runner, points: np.ndarray) -> Verdict:
-    """Run ``runner``'s target on ``points`` through the adapter and verify the output exactly."""
+def judge(runner, points: np.ndarray, *, adapt=run_target) -> Verdict:
+    """Run ``runner``'s target on ``points`` through the adapter and verify the output exactly.
+
+    ``adapt(runner, points) -> TargetResult`` is the adapter (the 2-D one by
+    default; 3-D campaigns pass ``fuzz.targets3d.adapt3d``).
+    """
     import verify
 
-    result = run_target(runner, points)
+    result = adapt(runner, points)
     if result.error is not None:
         return Verdict((result.error,), None, None, result.message)
     try:
@@ -73,10 +79,55 @@ def judge(runner, points: np.ndarray) -> Verdict:
     return Verdict(tuple(report.failed_checks), result.triangles, report.to_dict(), result.message)
 
 
-def case_points(seed: int, case: int, families, n: int) -> tuple[str, np.ndarray]:
-    """The family and points of case ``case`` of a campaign with ``seed``."""
+def case_points(seed: int, case: int, families, n: int, space=None) -> tuple[str, np.ndarray]:
+    """The family and points of case ``case`` of a campaign with ``seed`` (in ``space``, default 2-D)."""
     family = families[case % len(families)]
-    return family, _strategies.generate(family, np.random.default_rng([seed, case]), n=n)
+    generate = (space or PLANE).generate
+    return family, generate(family, np.random.default_rng([seed, case]), n=n)
+
+
+@dataclass(frozen=True)
+class Space:
+    """What a campaign needs to know about its dimension; everything else is shared.
+
+    ``kind``: the reproducers' ``"kind"``; ``families`` and ``generate(family,
+    rng, n=)``: the cases; ``min_points``: the fewest points per case;
+    ``resolve(name) -> TargetSpec``: the targets (run by ``make_runner``);
+    ``adapt(runner, points) -> TargetResult``: the adapter before verification;
+    ``shrink(points, still_fails, seconds=, stats=, stop=)``: the shrinker;
+    ``reproducer(...)``: the JSON of one failure (see :func:`_reproducer`), with
+    ``snippet(...)``, its paste-ready Python (see ``corpus.triangulation_snippet``);
+    ``points_from_json(data)``: a reproducer's points, validated.
+    """
+
+    dim: int
+    kind: str
+    families: tuple[str, ...]
+    generate: Callable
+    min_points: int
+    resolve: Callable
+    adapt: Callable
+    shrink: Callable
+    reproducer: Callable
+    snippet: Callable
+    points_from_json: Callable
+
+    def judge(self, runner, points: np.ndarray) -> Verdict:
+        """:func:`judge` with this space's adapter."""
+        return judge(runner, points, adapt=self.adapt)
+
+
+def space_of(target: str) -> Space:
+    """The space of ``target``: 3-D for the names in ``fuzz.targets3d.TARGETS_3D``, else 2-D."""
+    if target in TARGETS_3D:
+        from .campaign3d import SPACE_3D   # imports this module: looked up here, not at import time
+
+        return SPACE_3D
+    return PLANE
+
+
+def _space_of_kind(kind) -> Space | None:
+    return PLANE if kind == PLANE.kind else space_of(TARGETS_3D[0]) if kind == "tetrahedralization" else None
 
 
 @dataclass
@@ -96,7 +147,7 @@ class CampaignConfig:
     cases: int | None = None
     seed: int = 0
     workers: int = 1
-    families: tuple[str, ...] = _strategies.FAMILIES
+    families: tuple[str, ...] | None = None   # None: every family of the target's space
     points: int = 50
     timeout: float = 10.0
     shrink_seconds: float = 10.0
@@ -145,13 +196,15 @@ def _validate(config: CampaignConfig) -> CampaignConfig:
         raise ValueError(f"workers must be an integer in [1, 256], got {config.workers!r}")
     if not (isinstance(config.seed, int) and config.seed >= 0):
         raise ValueError(f"seed must be an integer >= 0, got {config.seed!r}")
-    if not (isinstance(config.points, int) and 3 <= config.points <= 100_000):
-        raise ValueError(f"points must be an integer in [3, 100000], got {config.points!r}")
-    if not config.families:
+    space = space_of(config.target)
+    if not (isinstance(config.points, int) and space.min_points <= config.points <= 100_000):
+        raise ValueError(f"points must be an integer in [{space.min_points}, 100000], got {config.points!r}")
+    if config.families is not None and not config.families:
         raise ValueError("families must name at least one family")
-    for family in config.families:
-        if family not in _strategies.FAMILIES:
-            raise ValueError(f"unknown family {family!r}; choose from: {', '.join(_strategies.FAMILIES)}")
+    for family in config.families or ():
+        if family not in space.families:
+            raise ValueError(f"unknown family {family!r} for the {space.dim}-D target {config.target!r}; "
+                             f"choose from: {', '.join(space.families)}")
     if not (config.timeout > 0) or not (config.shrink_seconds >= 0):
         raise ValueError("timeout must be > 0 and shrink_seconds >= 0")
     corpus = Path(config.corpus)
@@ -170,7 +223,7 @@ def _runner_for(target: str, timeout: float, isolate: bool | None):
     cache = _RUNNERS.__dict__.setdefault("runners", {})
     key = (target, timeout, isolate)
     if key not in cache:
-        cache[key] = make_runner(resolve_target(target), timeout=timeout, isolate=isolate)
+        cache[key] = make_runner(space_of(target).resolve(target), timeout=timeout, isolate=isolate)
     return cache[key]
 
 
@@ -179,12 +232,13 @@ def _close_runners() -> None:
         runner.close()
 
 
-def _run_cases(seed: int, start: int, stop: int, families, n: int, runner=None) -> list:
+def _run_cases(seed: int, start: int, stop: int, families, n: int, runner=None, space=None) -> list:
     """Judge cases ``start <= i < stop`` with ``runner``; full data only for failures."""
+    space = space or PLANE
     out = []
     for case in range(start, stop):
-        family, pts = case_points(seed, case, families, n)
-        verdict = judge(runner, pts)
+        family, pts = case_points(seed, case, families, n, space)
+        verdict = space.judge(runner, pts)
         if verdict.failed:
             out.append((case, family, verdict.checks, pts, verdict))
         else:
@@ -195,7 +249,7 @@ def _run_cases(seed: int, start: int, stop: int, families, n: int, runner=None) 
 def _judge_batch(target: str, timeout: float, isolate: bool | None, seed: int, families, n: int,
                  lo: int, hi: int) -> list:
     """The task a worker runs (any executor): judge cases ``lo <= i < hi`` of the campaign."""
-    return _run_cases(seed, lo, hi, families, n, _runner_for(target, timeout, isolate))
+    return _run_cases(seed, lo, hi, families, n, _runner_for(target, timeout, isolate), space_of(target))
 
 
 # --------------------------------------------------------------------------- the campaign
@@ -209,37 +263,51 @@ def _signature(data: dict) -> tuple:
     return (data["target"], tuple(data["checks"]), data["family"])
 
 
-def _reproducer(config, spec, family, case, pts, verdict, *, shrunk, original=None) -> dict:
+def _reproducer(config, spec, family, case, pts, verdict, *, shrunk, original=None, space=None) -> dict:
+    """The JSON of one failure (``space``, default 2-D, gives the kind and the snippet)."""
+    space = space or PLANE
     error = verdict.message if verdict.checks and verdict.checks[0] in TARGET_ERRORS else ""
     return {
-        "format": _corpus.FORMAT, "kind": "triangulation",
+        "format": _corpus.FORMAT, "kind": space.kind,
         "target": config.target, "checks": list(verdict.checks), "family": family,
         "seed": config.seed, "case": case, "shrunk": shrunk,
         "n_points": len(pts), "original_n_points": len(original) if original is not None else len(pts),
         "points": pts.tolist(),
         "triangles": verdict.triangles.tolist() if verdict.triangles is not None else None,
         "message": verdict.message, "report": verdict.report,
-        "python": _corpus.triangulation_snippet(spec.snippet, pts, verdict.checks,
-                                                promises_ccw=spec.promises_ccw, error=error),
+        "python": space.snippet(spec.snippet, pts, verdict.checks, promises_ccw=spec.promises_ccw, error=error),
         **({"original_points": original.tolist()} if original is not None else {}),
     }
 
 
+def _shrink2d(points, still_fails, **budget):
+    # shrink_points looked up at the call, so that it can be replaced (tests stop it this way).
+    return shrink_points(points, still_fails, **budget)
+
+
+# The plane: triangulations of (n, 2) points (fuzz/campaign3d.py defines the 3-D space).
+PLANE = Space(dim=2, kind="triangulation", families=_strategies.FAMILIES, generate=_strategies.generate,
+              min_points=3, resolve=resolve_target, adapt=run_target, shrink=_shrink2d,
+              reproducer=_reproducer, snippet=_corpus.triangulation_snippet,
+              points_from_json=_corpus.points_from_json)
+
+
 def _shrink_and_store(config, spec, runner, path, family, case, pts, verdict, stop=None) -> dict | None:
     """Shrink a stored failure and rewrite it; None (the unshrunk file stays) when stopped meanwhile."""
+    space = space_of(config.target)
     wanted = set(verdict.checks)
 
     def still_fails(candidate):
-        return set(judge(runner, candidate).checks) == wanted
+        return set(space.judge(runner, candidate).checks) == wanted
 
     stats = ShrinkStats()
-    small = shrink_points(pts, still_fails, seconds=config.shrink_seconds, stats=stats, stop=stop)
+    small = space.shrink(pts, still_fails, seconds=config.shrink_seconds, stats=stats, stop=stop)
     if stats.stopped:
         return None          # the next run with this corpus finishes the shrinking
-    final = judge(runner, small)
+    final = space.judge(runner, small)
     if set(final.checks) != wanted:  # a flaky target (e.g. a time-out): keep the original
         small, final = pts, verdict
-    data = _reproducer(config, spec, family, case, small, final, shrunk=True, original=pts)
+    data = space.reproducer(config, spec, family, case, small, final, shrunk=True, original=pts)
     data["shrink"] = {"evaluations": stats.evaluations, "budget_exhausted": stats.exhausted}
     _corpus.write_json_atomic(path, data)
     return data
@@ -287,13 +355,14 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
 
     out = out if out is not None else sys.stdout
     config = _validate(config)
-    spec = resolve_target(config.target)
+    space = space_of(config.target)
+    spec = space.resolve(config.target)
     corpus_dir = Path(config.corpus)
     _corpus.prepare_directory(corpus_dir)
     known = {}
     unshrunk = []
     for path, data in _corpus.load_reproducers(corpus_dir):
-        if data.get("kind") == "triangulation":
+        if data.get("kind") == space.kind:
             known[_signature(data)] = path
             if data.get("target") == config.target and not data.get("shrunk"):
                 unshrunk.append((path, data))
@@ -304,7 +373,7 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
     # Written now: an unwritable corpus shows before any work is done.
     _corpus.write_json_atomic(state_file, {"target": config.target, "seed": config.seed, "next_case": first_case})
     result = CampaignResult(config.target, config.seed, first_case, known_reproducers=len(known))
-    families = tuple(config.families)
+    families = tuple(config.families or space.families)
     table = {f: {"cases": 0, "failed": 0} for f in families}
     result.table = table
     show = config.progress if config.progress is not None else (not config.quiet and sys.stderr.isatty())
@@ -349,7 +418,7 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
                 bar.set_postfix(failures=result.failures, stored=len(result.new_reproducers), refresh=False)
 
             def crashed(case, message):
-                family, pts = case_points(config.seed, case, families, config.points)
+                family, pts = case_points(config.seed, case, families, config.points, space)
                 return (case, family, ("crash",), pts,
                         Verdict(("crash",), None, None, message, killed_worker=True))
 
@@ -375,8 +444,8 @@ def run_campaign(config: CampaignConfig, *, out=None) -> CampaignResult:
             for path, data in unshrunk:
                 if stopping():
                     break
-                pts = _corpus.points_from_json(data)
-                verdict = judge(runner, pts)
+                pts = space.points_from_json(data)
+                verdict = space.judge(runner, pts)
                 if set(verdict.checks) == set(data["checks"]):
                     config_for = CampaignConfig(**{**config.__dict__, "seed": data.get("seed", config.seed)})
                     _shrink_and_store(config_for, spec, runner, path, data["family"], data.get("case"), pts,
@@ -424,7 +493,8 @@ def _record(config, spec, result, known, corpus_dir, batch, pending) -> int:
         known[signature] = path
         # Stored before shrinking: a campaign killed while shrinking loses nothing.
         killer = verdict.killed_worker
-        _corpus.write_json_atomic(path, _reproducer(config, spec, family, case, pts, verdict, shrunk=killer))
+        _corpus.write_json_atomic(path, space_of(config.target).reproducer(config, spec, family, case, pts,
+                                                                          verdict, shrunk=killer))
         if not killer:
             pending.append((path, family, case, pts, verdict))
         result.new_reproducers.append(path)
@@ -508,7 +578,7 @@ def replay(directory, *, target: str | None = None, timeout: float = 10.0, out=N
     out = out if out is not None else sys.stdout
     entries = _corpus.scan(directory)
     if target is not None:
-        resolve_target(target)
+        space_of(target).resolve(target)
     runners = {}
     still = unusable = 0
     rows = []
@@ -531,9 +601,13 @@ def replay(directory, *, target: str | None = None, timeout: float = 10.0, out=N
                     failing = now is not None
                 else:
                     label = target or data["target"]
+                    space = _space_of_kind(data.get("kind"))
+                    if space_of(label) is not space:
+                        raise ValueError(f"target {label!r} is {space_of(label).dim}-D and this "
+                                         f"reproducer is {space.dim}-D; replay it with a {space.dim}-D --target")
                     if label not in runners:
-                        runners[label] = make_runner(resolve_target(label), timeout=timeout)
-                    verdict = judge(runners[label], _corpus.points_from_json(data))
+                        runners[label] = make_runner(space.resolve(label), timeout=timeout)
+                    verdict = space.judge(runners[label], space.points_from_json(data))
                     recorded = "+".join(data["checks"]) + ("" if label == data["target"] else f" ({data['target']})")
                     current = "+".join(verdict.checks) if verdict.failed else "pass"
                     failing = verdict.failed

@@ -1,166 +1,138 @@
-"""3-D fuzz campaigns: generate (``strategies3d``), tetrahedralize (``targets3d``), verify
-exactly, store each new failure signature (target, checks, family) atomically *before*
-shrinking it, shrink, and print a family x check table; ``replay3d`` re-runs a corpus.
+"""The 3-D space of fuzz campaigns: what ``fuzz.campaign`` needs to fuzz tetrahedralizers.
+
+3-D campaigns run through the same runner as 2-D ones (``fuzz.campaign.run_campaign``:
+executors, ``--workers``/Dask, seed determinism, the resumable state file,
+SIGINT/SIGTERM handling, the family x check table, shrinking after the cases,
+``replay``).  :data:`SPACE_3D` supplies the parts that depend on the dimension:
+families and generator (``strategies3d``), targets and adapter (``targets3d``),
+the shrinker :func:`shrink3d` and the reproducer JSON.
 
 Reproducers are JSON files of kind ``"tetrahedralization"`` with the points (JSON
 numbers round-trip doubles exactly, and ``points_hex`` repeats them in hex), the
-target's tetrahedra, the failed checks and a paste-ready snippet.
+adapted tetrahedra (positive volume), the failed checks and a paste-ready snippet.
 """
 
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
-from . import corpus as _corpus
-from .shrink import round_to_bits
+from . import campaign as _campaign
+from .campaign import Space
+from .shrink import ShrinkStats, round_to_bits
 from .strategies3d import FAMILIES_3D, generate3d
-from .targets3d import SNIPPETS_3D, TARGETS_3D, run_target3d
+from .targets3d import adapt3d, resolve_target3d
 
-__all__ = ["has_3d_reproducers", "judge3d", "run_campaign3d", "replay3d", "shrink3d"]
-
-
-def has_3d_reproducers(directory) -> bool:
-    """True when ``directory`` holds 3-D (tetrahedralization) reproducers (False if unreadable)."""
-    try:
-        return any(d.get("kind") == "tetrahedralization"
-                   for _, d in _corpus.load_reproducers(Path(directory)))
-    except ValueError:
-        return False
+__all__ = ["SPACE_3D", "shrink3d", "points_from_json3d", "tetrahedralization_snippet"]
 
 
-def judge3d(target: str, points: np.ndarray):
-    """``(failed checks or (error,), tetrahedra or None, report dict or None, message)``."""
-    import verify
-
-    res = run_target3d(target, points)
-    if res.error:
-        return (res.error,), None, None, res.message
-    try:
-        report = verify.check(points, res.tetrahedra)
-    except ValueError as exc:
-        return ("output",), res.tetrahedra, None, str(exc)
-    return tuple(report.failed_checks), res.tetrahedra, report.to_dict(), ""
+class _Stop(Exception):
+    pass
 
 
-def shrink3d(points, still_fails, *, seconds: float = 10.0) -> np.ndarray:
-    """A smaller, simpler (k, 3) point set on which ``still_fails`` holds: delete chunks of
-    points (halving the chunk size), then round coordinates to fewer significant bits."""
+def shrink3d(points, still_fails, *, seconds: float = 10.0, max_evaluations: int = 5000,
+             stats: ShrinkStats | None = None, stop=None) -> np.ndarray:
+    """A smaller, simpler (k, 3) point set on which ``still_fails`` holds.
+
+    Deletes chunks of points (halving the chunk size down to single points),
+    then rounds all coordinates to fewer significant bits (1, 2, 4, ... 32),
+    and repeats while either helps.  ``points`` must already fail; the result
+    always does (``points`` itself at worst).  ``seconds`` and
+    ``max_evaluations`` bound the work, ``stats`` receives the counts, and
+    ``stop()``, polled before each evaluation, ends it early
+    (``stats.stopped``), as for ``fuzz.shrink.shrink_points``.
+    """
     best = np.array(points, dtype=np.float64)
+    stats = stats if stats is not None else ShrinkStats()
     deadline = time.monotonic() + seconds
 
-    def ok(c):
-        return time.monotonic() < deadline and len(c) >= 1 and bool(still_fails(c))
+    def ok(candidate):
+        if stop is not None and stop():
+            stats.stopped = True
+            raise _Stop
+        if stats.evaluations >= max_evaluations or time.monotonic() > deadline:
+            stats.exhausted = True
+            raise _Stop
+        if len(candidate) < 1 or not np.isfinite(candidate).all():
+            return False
+        stats.evaluations += 1
+        return bool(still_fails(candidate))
 
-    changed = True
-    while changed and time.monotonic() < deadline:
-        changed = False
-        size = max(len(best) // 2, 1)
-        while size >= 1 and time.monotonic() < deadline:
-            i = 0
-            while i < len(best) and time.monotonic() < deadline:
-                cand = np.delete(best, np.arange(i, min(i + size, len(best))), axis=0)
-                if ok(cand):
-                    best, changed = cand, True
-                else:
-                    i += size
-            size //= 2
-        for bits in (1, 2, 4, 8, 16, 32):
-            cand = np.vectorize(lambda x: round_to_bits(float(x), bits))(best) if best.size else best
-            if not np.array_equal(cand, best) and np.isfinite(cand).all() and ok(cand):
-                best, changed = cand, True
-                break
+    try:
+        changed = True
+        while changed:
+            changed = False
+            size = max(len(best) // 2, 1)
+            while size >= 1:
+                i = 0
+                while i < len(best):
+                    candidate = np.delete(best, np.arange(i, min(i + size, len(best))), axis=0)
+                    if ok(candidate):
+                        best, changed = candidate, True
+                    else:
+                        i += size
+                size //= 2
+            for bits in (1, 2, 4, 8, 16, 32):
+                candidate = np.vectorize(lambda x: round_to_bits(float(x), bits))(best)
+                if not np.array_equal(candidate, best) and ok(candidate):
+                    best, changed = candidate, True
+                    break
+    except _Stop:
+        pass
     return best
 
 
-def _snippet(target, points, checks):
-    rows = ",\n    ".join(f"[{x!r}, {y!r}, {z!r}]" for x, y, z in points.tolist())
-    return (f"import numpy as np\nimport verify\npoints = np.array([\n    {rows},\n])\n"
-            f"{SNIPPETS_3D[target]}\n"
-            f"report = verify.check(points, tetrahedra, orientation='auto')\n"
-            f"print(report)   # failed: {', '.join(checks)}\n")
+def points_from_json3d(data: dict) -> np.ndarray:
+    """The points of a 3-D reproducer (from ``points_hex`` when present) as float64 (n, 3)."""
+    if "points_hex" in data:
+        try:
+            arr = np.array([[float.fromhex(v) for v in p] for p in data["points_hex"]], dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"reproducer points_hex must be a list of [x, y, z] hex floats ({exc})") from None
+    else:
+        arr = np.array(data.get("points"), dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"reproducer points must be a list of [x, y, z], got shape {arr.shape}")
+    return arr
 
 
-def _reproducer(target, family, seed, case, pts, checks, tets, report, message, *, shrunk,
-                original=None):
-    return {"format": _corpus.FORMAT, "kind": "tetrahedralization", "target": target,
-            "checks": list(checks), "family": family, "seed": seed, "case": case,
-            "shrunk": shrunk, "n_points": len(pts),
-            "original_n_points": len(original) if original is not None else len(pts),
-            "points": pts.tolist(), "points_hex": [[float(v).hex() for v in p] for p in pts],
-            "tetrahedra": tets.tolist() if tets is not None else None,
-            "message": message, "report": report, "python": _snippet(target, pts, checks)}
+def tetrahedralization_snippet(target_snippet: str, points: np.ndarray, checks, *, promises_ccw: bool,
+                               error: str = "") -> str:
+    """Paste-ready Python that rebuilds the tetrahedra with the library and shows the failure.
 
-
-def run_campaign3d(target: str, corpus, *, seconds: float | None = None, cases: int | None = None,
-                   seed: int = 0, families=FAMILIES_3D, n: int = 40, shrink_seconds: float = 10.0,
-                   out=print) -> int:
-    """Run a campaign; return the exit status (0 no failure, 1 failures found).
-
-    Exactly one of ``seconds`` and ``cases`` bounds it.  Raises ``ValueError`` for an
-    unknown target or family or an unusable corpus directory.
+    ``error`` (a recorded exception, crash or time-out) replaces the
+    verification lines: the call itself is the reproducer.  For a library
+    that promises no orientation (``promises_ccw`` false: no positive volume
+    promised) each tetrahedron gets positive volume by its exact sign first,
+    as the campaign's adapter does.
     """
-    if target not in TARGETS_3D:
-        raise ValueError(f"unknown 3-D target {target!r}; choose one of {', '.join(TARGETS_3D)}")
-    bad = [f for f in families if f not in FAMILIES_3D]
-    if bad:
-        raise ValueError(f"unknown 3-D families {bad}; choose from {', '.join(FAMILIES_3D)}")
-    if (seconds is None) == (cases is None):
-        raise ValueError("give exactly one of seconds and cases")
-    directory = _corpus.prepare_directory(corpus)
-    known = {(d.get("target"), tuple(d.get("checks", ())), d.get("family"))
-             for _, d in _corpus.load_reproducers(directory)}
-    table = {f: {} for f in families}
-    counts = {f: 0 for f in families}
-    stored = []
-    start = time.monotonic()
-    case = 0
-    while (cases is not None and case < cases) or \
-            (seconds is not None and time.monotonic() - start < seconds):
-        family = families[case % len(families)]
-        pts = generate3d(family, np.random.default_rng([seed, case]), n=n)
-        checks, tets, report, message = judge3d(target, pts)
-        counts[family] += 1
-        for c in checks:
-            table[family][c] = table[family].get(c, 0) + 1
-        sig = (target, tuple(checks), family)
-        if checks and sig not in known:
-            known.add(sig)
-            path = _corpus.reproducer_path(directory, sig)
-            _corpus.write_json_atomic(path, _reproducer(target, family, seed, case, pts, checks,
-                                                        tets, report, message, shrunk=False))
-            wanted = set(checks)
-            small = shrink3d(pts, lambda c: set(judge3d(target, c)[0]) == wanted,
-                             seconds=shrink_seconds)
-            f_checks, f_tets, f_report, f_msg = judge3d(target, small)
-            if set(f_checks) == wanted:
-                _corpus.write_json_atomic(path, _reproducer(target, family, seed, case, small,
-                                                            f_checks, f_tets, f_report, f_msg,
-                                                            shrunk=True, original=pts))
-            stored.append((path, len(small) if set(f_checks) == wanted else len(pts)))
-        case += 1
-    checks_seen = sorted({c for f in table.values() for c in f})
-    out(f"target {target}, seed {seed}: {case} cases in {time.monotonic() - start:.1f} s")
-    header = f"{'family':<20} {'cases':>6} " + " ".join(f"{c:>12}" for c in checks_seen)
-    out(header)
-    for f in families:
-        out(f"{f:<20} {counts[f]:>6} " + " ".join(f"{table[f].get(c, 0):>12}" for c in checks_seen))
-    for path, k in stored:
-        out(f"stored {path} ({k} points)")
-    return 1 if any(table[f] for f in families) else 0
+    rows = ",\n    ".join(f"[{x!r}, {y!r}, {z!r}]" for x, y, z in points.tolist())
+    lines = ["import numpy as np", "import verify", "", f"points = np.array([\n    {rows},\n])"]
+    if error:
+        lines.append("\n".join(f"# {line}".rstrip()
+                               for line in f"recorded {'/'.join(checks)}: {error}".splitlines()))
+        return "\n".join(lines + [target_snippet]) + "\n"
+    lines += [target_snippet, "tetrahedra = np.asarray(tetrahedra, dtype=np.int64).reshape(-1, 4)"]
+    if not promises_ccw:
+        lines += ["import predicates  # the library promises no orientation: give each positive volume",
+                  "s = predicates.orient3d_signs(*(points[tetrahedra[:, j]] for j in range(4)))",
+                  "tetrahedra[s > 0] = tetrahedra[s > 0][:, [1, 0, 2, 3]]   # orient3d > 0: negative volume"]
+    lines += ["report = verify.check(points, tetrahedra)",
+              f"print(report.failed_checks)  # recorded: {list(checks)}",
+              "print(report)"]
+    return "\n".join(lines) + "\n"
 
 
-def replay3d(directory, *, out=print) -> int:
-    """Re-run every 3-D reproducer in ``directory``: 1 if any still fails, else 0."""
-    status = 0
-    for path, data in _corpus.load_reproducers(Path(directory)):
-        if data.get("kind") != "tetrahedralization":
-            continue
-        pts = np.array([[float.fromhex(v) for v in p] for p in data["points_hex"]], dtype=np.float64)
-        checks = judge3d(data["target"], pts)[0]
-        state = "still fails: " + ", ".join(checks) if checks else "passes now"
-        status = max(status, 1 if checks else 0)
-        out(f"{path.name}: {data['target']} {state} (stored: {', '.join(data['checks'])})")
-    return status
+def _reproducer3d(config, spec, family, case, pts, verdict, *, shrunk, original=None) -> dict:
+    data = _campaign._reproducer(config, spec, family, case, pts, verdict, shrunk=shrunk, original=original,
+                                 space=SPACE_3D)
+    data["tetrahedra"] = data.pop("triangles")
+    data["points_hex"] = [[float(v).hex() for v in p] for p in pts.tolist()]
+    return data
+
+
+SPACE_3D = Space(dim=3, kind="tetrahedralization", families=FAMILIES_3D, generate=generate3d,
+                 min_points=4, resolve=resolve_target3d, adapt=adapt3d, shrink=shrink3d,
+                 reproducer=_reproducer3d, snippet=tetrahedralization_snippet,
+                 points_from_json=points_from_json3d)

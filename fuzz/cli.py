@@ -69,7 +69,8 @@ def register(subparsers) -> None:
                    help="run the cases on the Dask cluster of this scheduler instead (pip install "
                         "'circumspect[cluster]'; start it with 'dask scheduler' and 'dask worker ADDRESS')")
     p.add_argument("--families", type=_families(FAMILIES + _FAMILIES_3D), action="extend",
-                   help=f"comma-separated families to rotate through (default all: {', '.join(FAMILIES)})")
+                   help=f"comma-separated families to rotate through (default all of the target's: "
+                        f"{', '.join(FAMILIES)}; 3-D: {', '.join(_FAMILIES_3D)})")
     p.add_argument("--points", type=_int_at_least(3), default=50, help="points per case (default 50)")
     p.add_argument("--corpus", required=True, help="directory of reproducers (created, resumed from)")
     p.add_argument("--timeout", type=_positive_float, default=10.0,
@@ -88,7 +89,8 @@ def register(subparsers) -> None:
                                           "Exit status: 1 if any still fails, else 2 if any file could not "
                                           "be replayed, else 0.")
     r.add_argument("directory", metavar="DIR", help="a corpus directory (from fuzz --corpus) or one reproducer .json file")
-    r.add_argument("--target", help="replay triangulation cases against this target instead")
+    r.add_argument("--target", help="replay the cases against this target instead (2-D cases: a 2-D target, "
+                                    "3-D cases: a 3-D one)")
     r.add_argument("--timeout", type=_positive_float, default=10.0,
                    help="seconds allowed per target call in a child process (default 10)")
     r.set_defaults(func=_cmd_replay)
@@ -129,20 +131,10 @@ def _cmd_fuzz(args) -> int:
     if args.shrink_seconds < 0:
         return _usage_error("--shrink-seconds must be >= 0")
     seconds = args.seconds if args.seconds is not None or args.cases is not None else 30.0
-    if args.target in _TARGETS_3D:   # 3-D tetrahedralizers: fuzz/campaign3d.py
-        from .campaign3d import run_campaign3d
-
-        try:
-            return run_campaign3d(args.target, args.corpus, seconds=None if args.cases else seconds,
-                                  cases=args.cases, seed=args.seed,
-                                  families=tuple(dict.fromkeys(args.families)) if args.families
-                                  else _FAMILIES_3D, n=args.points,
-                                  shrink_seconds=args.shrink_seconds)
-        except ValueError as exc:
-            return _usage_error(str(exc))
+    # 2-D and 3-D targets (fuzz/targets3d.py) share the runner; the target picks the space.
     config = CampaignConfig(target=args.target, corpus=args.corpus, seconds=seconds, cases=args.cases,
                             seed=args.seed, workers=args.workers,
-                            families=tuple(dict.fromkeys(args.families)) if args.families else FAMILIES,
+                            families=tuple(dict.fromkeys(args.families)) if args.families else None,
                             points=args.points, timeout=args.timeout, shrink_seconds=args.shrink_seconds,
                             isolate=True if args.isolate else None, quiet=args.quiet,
                             scheduler=args.scheduler)
@@ -155,11 +147,8 @@ def _cmd_fuzz(args) -> int:
 
 def _cmd_replay(args) -> int:
     from .campaign import replay
-    from .campaign3d import has_3d_reproducers, replay3d
 
     try:
-        if has_3d_reproducers(args.directory):   # tetrahedralizations: fuzz/campaign3d.py
-            return replay3d(args.directory)
         return replay(args.directory, target=args.target, timeout=args.timeout)
     except ValueError as exc:
         return _usage_error(str(exc))

@@ -164,10 +164,11 @@ def scan(location) -> list[tuple[Path, dict | None, str]]:
             continue
         kind = data.get("kind")
         needed = {"triangulation": ("target", "checks", "points"),
+                  "tetrahedralization": ("target", "checks", "points"),
                   "predicate": ("impl", "predicate", "args", "expected", "got")}.get(kind)
         if needed is None:
-            out.append((path, None, f"{path}: unknown reproducer kind {kind!r} (expected 'triangulation' "
-                                    f"or 'predicate'); fix or delete the file"))
+            out.append((path, None, f"{path}: unknown reproducer kind {kind!r} (expected 'triangulation', "
+                                    f"'tetrahedralization' or 'predicate'); fix or delete the file"))
             continue
         missing = [name for name in needed if name not in data]
         if missing:
