@@ -177,3 +177,27 @@ def test_space_of_and_reproducer_points():
         points_from_json3d({"points": [[0.0, 1.0]]})
     assert points_from_json3d({"points_hex": [["0x1p-1074", "-0x1.8p+1", "0x0p+0"]]}).tolist() == \
         [[5e-324, -3.0, 0.0]]
+
+
+def test_every_frozen_snippet_runs_as_is_and_fails_the_same_way(tmp_path):
+    import multiprocessing
+
+    from test_fuzz_replay import _run_snippet   # runs one snippet in a forked child
+
+    import scipy.spatial  # noqa: F401 - imported once here, inherited by every child
+
+    context = multiprocessing.get_context("fork")
+    for path in FROZEN:
+        data = json.loads(path.read_text())
+        out = tmp_path / f"{path.stem}.out"
+        child = context.Process(target=_run_snippet, args=(data["python"], path.name, str(out)))
+        child.start()
+        child.join(120)
+        text = out.read_text()
+        if data["checks"] == ["exception"]:
+            assert child.exitcode == 1, (path.name, text)
+            raised = json.loads(text.splitlines()[-1].removeprefix("EXCEPTION "))
+            assert raised.splitlines()[0] == data["message"].splitlines()[0], path.name
+        else:
+            assert child.exitcode == 0, (path.name, text)
+            assert text.splitlines()[0] == repr(data["checks"]), path.name
