@@ -5,7 +5,7 @@ executors, ``--workers``/Dask, seed determinism, the resumable state file,
 SIGINT/SIGTERM handling, the family x check table, shrinking after the cases,
 ``replay``).  :data:`SPACE_3D` supplies the parts that depend on the dimension:
 families and generator (``strategies3d``), targets and adapter (``targets3d``),
-the shrinker :func:`shrink3d` and the reproducer JSON.
+the shrinker (``fuzz.shrink.shrink_points`` on three columns) and the reproducer JSON.
 
 Reproducers are JSON files of kind ``"tetrahedralization"`` with the points (JSON
 numbers round-trip doubles exactly, and ``points_hex`` repeats them in hex), the
@@ -14,73 +14,20 @@ adapted tetrahedra (positive volume), the failed checks and a paste-ready snippe
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from . import campaign as _campaign
 from .campaign import Space
-from .shrink import ShrinkStats, round_to_bits
+from .shrink import shrink_points
 from .strategies3d import FAMILIES_3D, generate3d
 from .targets3d import adapt3d, resolve_target3d
 
 __all__ = ["SPACE_3D", "shrink3d", "points_from_json3d", "tetrahedralization_snippet"]
 
 
-class _Stop(Exception):
-    pass
-
-
-def shrink3d(points, still_fails, *, seconds: float = 10.0, max_evaluations: int = 5000,
-             stats: ShrinkStats | None = None, stop=None) -> np.ndarray:
-    """A smaller, simpler (k, 3) point set on which ``still_fails`` holds.
-
-    Deletes chunks of points (halving the chunk size down to single points),
-    then rounds all coordinates to fewer significant bits (1, 2, 4, ... 32),
-    and repeats while either helps.  ``points`` must already fail; the result
-    always does (``points`` itself at worst).  ``seconds`` and
-    ``max_evaluations`` bound the work, ``stats`` receives the counts, and
-    ``stop()``, polled before each evaluation, ends it early
-    (``stats.stopped``), as for ``fuzz.shrink.shrink_points``.
-    """
-    best = np.array(points, dtype=np.float64)
-    stats = stats if stats is not None else ShrinkStats()
-    deadline = time.monotonic() + seconds
-
-    def ok(candidate):
-        if stop is not None and stop():
-            stats.stopped = True
-            raise _Stop
-        if stats.evaluations >= max_evaluations or time.monotonic() > deadline:
-            stats.exhausted = True
-            raise _Stop
-        if len(candidate) < 1 or not np.isfinite(candidate).all():
-            return False
-        stats.evaluations += 1
-        return bool(still_fails(candidate))
-
-    try:
-        changed = True
-        while changed:
-            changed = False
-            size = max(len(best) // 2, 1)
-            while size >= 1:
-                i = 0
-                while i < len(best):
-                    candidate = np.delete(best, np.arange(i, min(i + size, len(best))), axis=0)
-                    if ok(candidate):
-                        best, changed = candidate, True
-                    else:
-                        i += size
-                size //= 2
-            for bits in (1, 2, 4, 8, 16, 32):
-                candidate = np.vectorize(lambda x: round_to_bits(float(x), bits))(best)
-                if not np.array_equal(candidate, best) and ok(candidate):
-                    best, changed = candidate, True
-                    break
-    except _Stop:
-        pass
-    return best
+def shrink3d(points, still_fails, **budget) -> np.ndarray:
+    """``fuzz.shrink.shrink_points`` on (n, 3) points (same passes, budget, ``stats`` and ``stop``)."""
+    return shrink_points(points, still_fails, dim=3, **budget)
 
 
 def points_from_json3d(data: dict) -> np.ndarray:

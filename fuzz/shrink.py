@@ -66,19 +66,20 @@ class _Budget(Exception):
 def shrink_points(points, still_fails: Callable[[np.ndarray], bool], *, seconds: float = 10.0,
                   max_evaluations: int = 5000, min_points: int = 1,
                   stats: ShrinkStats | None = None,
-                  stop: Callable[[], bool] | None = None) -> np.ndarray:
-    """Return a smaller, simpler float64 (k, 2) array on which ``still_fails`` holds.
+                  stop: Callable[[], bool] | None = None, dim: int = 2) -> np.ndarray:
+    """Return a smaller, simpler float64 (k, dim) array on which ``still_fails`` holds.
 
     ``points`` must already fail (it is returned unchanged if nothing smaller
     does).  ``seconds`` and ``max_evaluations`` bound the work; ``min_points``
     is the fewest points a candidate may have.  ``stats`` (a
     :class:`ShrinkStats`) receives the counts.  ``stop()``, polled before each
-    evaluation, ends the shrink early (``stats.stopped``), e.g. on Ctrl-C.  Raises ``ValueError`` for
-    points that are not a finite (n, 2) array.
+    evaluation, ends the shrink early (``stats.stopped``), e.g. on Ctrl-C.  ``dim``: 2 for
+    (n, 2) points, 3 for 3-D ones.  Raises ``ValueError`` for points that are not a finite
+    (n, dim) array.
     """
     import predicates
 
-    best = predicates.as_coordinate_array("points", points, 2, function="shrink_points").copy()
+    best = predicates.as_coordinate_array("points", points, dim, function="shrink_points").copy()
     if predicates.first_nonfinite_row(best) is not None:
         raise ValueError("shrink_points(): points must be finite")
     stats = stats if stats is not None else ShrinkStats()
@@ -142,7 +143,7 @@ def _simplify_pass(best: np.ndarray, fails) -> np.ndarray:
     if bits < _MANTISSA_BITS:
         best = _round_all(best, bits)
     for flat in range(best.size):
-        row, col = divmod(flat, 2)
+        row, col = divmod(flat, best.shape[1])
         x = float(best[row, col])
         for simpler in _simple_values(x):
             candidate = best.copy()

@@ -432,15 +432,23 @@ class TargetResult:
     seconds: float = 0.0
 
 
-def run_target(runner, points: np.ndarray) -> TargetResult:
-    """Run ``runner`` on ``points`` and adapt its output (see the module docstring)."""
+def run_target(runner, points: np.ndarray, *, degenerate=None, normalize=None) -> TargetResult:
+    """Run ``runner`` on ``points`` and adapt its output (see the module docstring).
+
+    ``degenerate(points)`` (default :func:`degenerate_input`) says when an
+    exception is a legitimate refusal; ``normalize(points, raw, promises_ccw=)``
+    (default :func:`normalize_output`) makes the simplices (``fuzz.targets3d``
+    passes its 3-D pair).
+    """
+    degenerate = degenerate or degenerate_input
+    normalize = normalize or normalize_output
     outcome = runner(points)
-    if outcome.kind == "exception" and degenerate_input(points):
-        return TargetResult(np.empty((0, 3), dtype=np.int64), None,
-                            f"declined degenerate input: {outcome.message}", outcome.seconds)
+    if outcome.kind == "exception" and degenerate(points):
+        none, _ = normalize(points, (), promises_ccw=True)   # no simplices, in the adapter's shape
+        return TargetResult(none, None, f"declined degenerate input: {outcome.message}", outcome.seconds)
     if outcome.kind != "ok":
         return TargetResult(None, outcome.kind, outcome.message, outcome.seconds)
-    triangles, problem = normalize_output(points, outcome.value, promises_ccw=runner.spec.promises_ccw)
+    triangles, problem = normalize(points, outcome.value, promises_ccw=runner.spec.promises_ccw)
     if triangles is None:
         return TargetResult(None, "output", problem, outcome.seconds)
     return TargetResult(triangles, None, "", outcome.seconds)

@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .targets import InProcessRunner, TargetResult, TargetSpec
+from .targets import InProcessRunner, TargetResult, TargetSpec, run_target
 
-__all__ = ["TARGETS_3D", "SNIPPETS_3D", "resolve_target3d", "adapt3d", "run_target3d",
+__all__ = ["TARGETS_3D", "SNIPPETS_3D", "resolve_target3d", "adapt3d", "normalize3d", "run_target3d",
            "raw_ours3d", "raw_scipy3d", "raw_scipy3d_qj"]
 
 TARGETS_3D = ("ours3d", "scipy3d", "scipy3d-qj")
@@ -104,8 +104,13 @@ def _orient_positive(points, S):
     return S
 
 
-def _normalize(points, raw, promises: bool):
-    """int64 (m, 4) tetrahedra from ``raw``, or None and the problem (as ``normalize_output`` in 2-D)."""
+def normalize3d(points, raw, *, promises_ccw: bool):
+    """int64 (m, 4) tetrahedra from a target's ``raw`` output: ``(tetrahedra, "")``, or
+    ``(None, problem)`` when it is not an (m, 4) integer array.
+
+    Rows get positive volume unless the target promises it (``promises_ccw``);
+    indices out of range are left for the verifier to report.
+    """
     try:
         arr = np.asarray(raw)
     except Exception as exc:  # noqa: BLE001 - a ragged list and the like
@@ -115,7 +120,7 @@ def _normalize(points, raw, promises: bool):
     if arr.ndim != 2 or arr.shape[1] != 4 or arr.dtype.kind not in "iu":
         return None, f"output has shape {arr.shape} and dtype {arr.dtype}, expected (m, 4) integer indices"
     S = arr.astype(np.int64)
-    if promises or S.min() < 0 or S.max() >= len(points):
+    if promises_ccw or S.min() < 0 or S.max() >= len(points):
         return S, ""
     return _orient_positive(points, S), ""
 
@@ -123,19 +128,11 @@ def _normalize(points, raw, promises: bool):
 def adapt3d(runner, points: np.ndarray) -> TargetResult:
     """Run ``runner`` (from ``make_runner(resolve_target3d(...))``) on ``points``; adapt its output.
 
-    Returns a ``fuzz.targets.TargetResult`` whose ``triangles`` are the (m, 4)
-    tetrahedra, or whose ``error`` names a failure kind (see the module docstring).
+    ``fuzz.targets.run_target`` with the 3-D refusal rule (coplanar input) and
+    :func:`normalize3d`: a ``TargetResult`` whose ``triangles`` are the (m, 4)
+    tetrahedra, or whose ``error`` names a failure kind.
     """
-    outcome = runner(points)
-    if outcome.kind == "exception" and _coplanar(points):
-        return TargetResult(np.zeros((0, 4), dtype=np.int64), None,
-                            f"declined coplanar input: {outcome.message}", outcome.seconds)
-    if outcome.kind != "ok":
-        return TargetResult(None, outcome.kind, outcome.message, outcome.seconds)
-    tets, problem = _normalize(points, outcome.value, runner.spec.promises_ccw)
-    if tets is None:
-        return TargetResult(None, "output", problem, outcome.seconds)
-    return TargetResult(tets, None, "", outcome.seconds)
+    return run_target(runner, points, degenerate=_coplanar, normalize=normalize3d)
 
 
 def run_target3d(name: str, points: np.ndarray) -> TargetResult:

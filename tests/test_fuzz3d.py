@@ -159,16 +159,22 @@ def test_exception_reproducer_snippet_raises_the_recorded_error(tmp_path):
     assert run.returncode == 1 and data["message"].splitlines()[0] in run.stderr
 
 
-def test_shrink3d_keeps_the_property_and_obeys_stop():
+def test_shrink3d_keeps_the_property_is_minimal_and_obeys_stop():
     pts = np.random.default_rng(0).random((40, 3))
+
+    def still_fails(c):   # at least 5 points, one with x >= 0.5 and z < 0.25
+        return len(c) >= 5 and bool(((c[:, 0] >= 0.5) & (c[:, 2] < 0.25)).any())
+
     stats = ShrinkStats()
-    small = shrink3d(pts, lambda c: len(c) >= 5 and c[:, 0].max() >= 0.5, seconds=5, stats=stats)
-    assert len(small) == 5 and small[:, 0].max() >= 0.5 and stats.evaluations > 0
-    mantissas = np.frexp(small[small != 0])[0]
-    assert (mantissas == 0.5).all()   # every coordinate rounded to 1 significant bit (a power of two)
+    small = shrink3d(pts, still_fails, seconds=10, stats=stats)
+    assert small.shape == (5, 3) and still_fails(small) and stats.evaluations > 0
+    # Every coordinate as simple as the property allows: zeros, and the integer 1 where x must reach 0.5.
+    assert sorted(map(tuple, small.tolist())) == [(0.0, 0.0, 0.0)] * 4 + [(1.0, 0.0, 0.0)]
     stats = ShrinkStats()
     assert np.array_equal(shrink3d(pts, lambda c: True, stats=stats, stop=lambda: True), pts)
     assert stats.stopped and stats.evaluations == 0
+    with pytest.raises(ValueError, match="shape"):
+        shrink3d(pts[:, :2], still_fails)
 
 
 def test_space_of_and_reproducer_points():
