@@ -207,3 +207,13 @@ def test_every_frozen_snippet_runs_as_is_and_fails_the_same_way(tmp_path):
         else:
             assert child.exitcode == 0, (path.name, text)
             assert text.splitlines()[0] == repr(data["checks"]), path.name
+
+
+def test_cli_refuses_a_family_of_the_other_dimension(tmp_path, capsys):
+    import circumspect_cli
+
+    status = circumspect_cli.main(["fuzz", "--target", "scipy3d", "--families", "uniform3d,near-cocircular",
+                                   "--cases", "2", "--quiet", "--corpus", str(tmp_path / "c")])
+    err = capsys.readouterr().err
+    assert status == 2 and "unknown family 'near-cocircular' for the 3-D target 'scipy3d'" in err
+    assert circumspect_cli.main(["replay", str(tmp_path / "missing")]) == 2

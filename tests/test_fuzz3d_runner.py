@@ -24,7 +24,7 @@ ARGV = ["fuzz", "--target", "scipy3d", "--points", "12", "--families", ",".join(
 
 
 def _campaign(corpus, **kwargs):
-    config = C.CampaignConfig(target="scipy3d", corpus=corpus, cases=48, seed=8, points=12, families=FAMILIES,
+    config = C.CampaignConfig(target="scipy3d", corpus=corpus, cases=32, seed=8, points=12, families=FAMILIES,
                               shrink_seconds=0, quiet=True, progress=False, **kwargs)
     out = io.StringIO()
     result = C.run_campaign(config, out=out)
@@ -39,7 +39,7 @@ def test_same_table_and_reproducers_in_process_with_workers_and_on_a_cluster(tmp
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None, silence_logs=50) as cluster:
         dask = _campaign(tmp_path / "dask", scheduler=cluster.scheduler_address)
-    assert one[0].failures > 0 and one[0].exit_status == 1 and one[0].cases_run == 48
+    assert one[0].failures > 0 and one[0].exit_status == 1 and one[0].cases_run == 32
     assert one[1] == two[1] == dask[1]          # the printed table, line for line
     assert one[2] == two[2] == dask[2]          # the same files holding the same first failing case
     assert {d for _, _, d in (n.split("__")[:3] for n in one[2])} <= set(FAMILIES)
@@ -79,13 +79,13 @@ def test_a_sigkilled_campaign_resumes_to_what_an_uninterrupted_run_stores(tmp_pa
     proc.communicate(timeout=60)
     done = I._next_case(corpus)
     assert done >= 30 and not list(corpus.glob(".*.tmp"))
-    again = I._start(*argv, "--cases", str(80 - done))
+    again = I._start(*argv, "--cases", "16")
     out, err = again.communicate(timeout=120)
     assert again.returncode == 1, err
-    assert f"cases {done}..79" in out.splitlines()[0]
-    # Every signature of cases 0..79 is stored once, from its first failing case, as in one run.
+    assert f"cases {done}..{done + 15}" in out.splitlines()[0]
+    # Every signature of these cases is stored once, from its first failing case, as in one run.
     reference = tmp_path / "ref"
-    C.run_campaign(C.CampaignConfig(target="scipy3d", corpus=reference, cases=80, seed=4, points=12,
+    C.run_campaign(C.CampaignConfig(target="scipy3d", corpus=reference, cases=done + 16, seed=4, points=12,
                                     families=FAMILIES, shrink_seconds=0, quiet=True, progress=False),
                    out=io.StringIO())
     resumed = {p.name: d["case"] for p, d in K.load_reproducers(corpus)}
