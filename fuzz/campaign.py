@@ -13,6 +13,10 @@ its points come from ``numpy.random.default_rng([K, i])``.  A campaign writes
   a campaign started again with the same directory, target and seed resumes
   after the last completed case instead of repeating it.
 
+The same runner serves 2-D and 3-D targets: a :class:`Space` holds what
+depends on the dimension (families, generator, targets, adapter, shrinker,
+reproducer JSON), and the target's name picks it (:func:`space_of`).
+
 See :func:`run_campaign` and :func:`replay`.
 """
 
@@ -127,7 +131,8 @@ def space_of(target: str) -> Space:
 
 
 def _space_of_kind(kind) -> Space | None:
-    return PLANE if kind == PLANE.kind else space_of(TARGETS_3D[0]) if kind == "tetrahedralization" else None
+    """The space whose reproducers have this ``"kind"`` (None for another kind)."""
+    return next((space for space in (PLANE, space_of(TARGETS_3D[0])) if space.kind == kind), None)
 
 
 @dataclass
