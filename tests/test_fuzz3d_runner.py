@@ -94,7 +94,7 @@ def test_a_sigkilled_campaign_resumes_to_what_an_uninterrupted_run_stores(tmp_pa
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds worker processes through /proc")
 def test_a_killed_pool_worker_is_replaced_and_no_case_is_lost_or_counted_twice(tmp_path):
-    argv = ["fuzz", "--target", "ours3d", "--cases", "120", "--points", "10", "--families", ",".join(FAMILIES),
+    argv = ["fuzz", "--target", "ours3d", "--cases", "480", "--points", "12", "--families", ",".join(FAMILIES),
             "--shrink-seconds", "0", "--quiet", "--seed", "9", "--workers", "2"]
     proc = I._start(*argv, "--corpus", str(tmp_path / "killed"))
     I._wait_for_progress(proc, tmp_path / "killed", 24)
@@ -106,5 +106,5 @@ def test_a_killed_pool_worker_is_replaced_and_no_case_is_lost_or_counted_twice(t
     assert "Traceback" not in err
     assert "worker process lost; their cases were re-run" in out or "worker processes lost" in out
     rows = I._table_rows(out)
-    assert rows[-1].split()[:3] == ["total", "120", "0"]
-    assert [r.split()[:2] for r in rows[2:-1]] == [[f, "30"] for f in FAMILIES]
+    assert rows[-1].split()[:3] == ["total", "480", "0"]
+    assert [r.split()[:2] for r in rows[2:-1]] == [[f, "120"] for f in FAMILIES]
