@@ -227,3 +227,15 @@ def _check_canonical(rows, rnd):
     want = sorted(rotate(t) for t in mapped)
     got = _common.canonical_triangles(np.array(rows, dtype=np.int64).reshape(-1, 3), np.array(original))
     assert [tuple(r) for r in got.tolist()] == want
+
+
+values = st.sampled_from([0.0, -0.0, 1.0, -1.0, 2.5, 5e-324, 1e300])
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(values, values), max_size=60), st.booleans())
+def test_lexicographic_order_is_numpys_stable_lexsort(rows, spread):
+    arr = np.array(rows, dtype=np.float64).reshape(-1, 2)
+    if spread:          # mostly distinct x, a few ties
+        arr[:, 0] += np.arange(len(arr)) % 7
+    assert _common.lexicographic_order(arr).tolist() == np.lexsort((arr[:, 1], arr[:, 0])).tolist()
