@@ -236,6 +236,7 @@ values = st.sampled_from([0.0, -0.0, 1.0, -1.0, 2.5, 5e-324, 1e300])
 @given(st.lists(st.tuples(values, values), max_size=60), st.booleans())
 def test_lexicographic_order_is_numpys_stable_lexsort(rows, spread):
     arr = np.array(rows, dtype=np.float64).reshape(-1, 2)
-    if spread:          # mostly distinct x, a few ties
-        arr[:, 0] += np.arange(len(arr)) % 7
+    if spread:          # mostly distinct x, about a third of the rows tied (the partial path)
+        arr[:, 0] = np.arange(len(arr)) * -1.5
+        arr[1::6, 0] = arr[0::6, 0][:len(arr[1::6])]
     assert _common.lexicographic_order(arr).tolist() == np.lexsort((arr[:, 1], arr[:, 0])).tolist()
