@@ -240,3 +240,15 @@ def test_lexicographic_order_is_numpys_stable_lexsort(rows, spread):
         arr[:, 0] = np.arange(len(arr)) * -1.5
         arr[1::6, 0] = arr[0::6, 0][:len(arr[1::6])]
     assert _common.lexicographic_order(arr).tolist() == np.lexsort((arr[:, 1], arr[:, 0])).tolist()
+
+
+@pytest.mark.parametrize("tied_share", [0.0, 0.1, 0.4, 0.9])
+def test_lexicographic_order_on_large_sets_with_exact_duplicates(tied_share):
+    # large enough for numpy's quicksort to be unstable: equal rows must still come in
+    # increasing index order
+    rng = np.random.default_rng(4)
+    arr = rng.random((20000, 2))
+    k = int(tied_share * len(arr))
+    arr[:k] = arr[rng.integers(0, 50, k)]          # exact copies of a few rows
+    arr = arr[rng.permutation(len(arr))]
+    assert np.array_equal(_common.lexicographic_order(arr), np.lexsort((arr[:, 1], arr[:, 0])))
