@@ -1,7 +1,7 @@
 """A vectorized exact Delaunay triangulator: parallel insertion and flipping in
-rounds over whole numpy arrays, in the manner of GPU algorithms (gDel2D, Qi, Cao
-and Tan 2013), with every geometric decision an exact sign from
-``predicates.orient2d_signs`` / ``predicates.incircle_signs``.
+rounds over whole arrays, in the manner of GPU algorithms (gDel2D, Qi, Cao and
+Tan 2013), with every geometric decision an exact sign from one batch of
+``predicates.indexed.IndexedPoints`` questions (orient2d / incircle by index).
 
 Points are the distinct points in lexicographic rank order (``_common``).
 
@@ -20,14 +20,15 @@ Points are the distinct points in lexicographic rank order (``_common``).
 3. **Rounds.**  Every triangle that contains uninserted points picks one.  A
    point strictly inside splits its triangle in three; a point on an edge splits
    the two triangles of that edge in four (one in two on the hull).  Claims that
-   touch the same triangle are resolved by priority (the highest wins, so every
+   touch the same triangle are resolved in point order (the first wins, so every
    round inserts at least one point).  Uninserted points of a split triangle move
-   to the child containing them (closed triangles; two or three orientations).
+   to the child containing them (closed triangles; one or three orientations).
 4. **Flips.**  Edges whose triangles changed are tested with the symbolically
    perturbed InCircle (``_common.incircle_sign``, here in batch: an exact zero is
    decided by the orient2d cofactor of the highest-ranked point).  Illegal edges
-   are flipped in conflict-free sets (an edge flips when it has the highest
-   priority among the illegal edges of both its triangles) until none is left;
+   are flipped in conflict-free sets (an edge flips unless an earlier flip of the
+   pass took one of its triangles, whose new edges are then tested again) until
+   none is left;
    the points of a flipped pair are relocated by one orientation against the new
    diagonal.  Each round therefore ends with the Delaunay triangulation of the
    inserted points, and the perturbation makes it unique, so the result equals
@@ -36,9 +37,9 @@ Points are the distinct points in lexicographic rank order (``_common``).
 Storage: triangle t has vertices ``V[t] = (v0, v1, v2)`` counterclockwise; its
 half-edge ``3t + i`` runs from ``V[t, i]`` to ``V[t, (i + 1) % 3]``, and
 ``W[3t + i]`` is the opposite half-edge in the neighbouring triangle, or -1 on
-the hull.  When triangles are rewritten in parallel, half-edges that survive on
-a new slot are renamed through a ``move`` map, so simultaneous updates of
-neighbours never read each other's half-written state.
+the hull.  The mesh updates between two batches of questions are compiled loops
+(``_vkernels``): they apply a step's answers and write the next step's questions,
+and never evaluate a predicate themselves.
 """
 
 from __future__ import annotations
