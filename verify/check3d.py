@@ -388,28 +388,42 @@ def _check_coverage(ctx, sink, stats):
     report_missing(ctx, sink)
 
 
-def affine_witness(P):
-    """Indices of four affinely independent rows of ``P``, or of as many as exist (exact)."""
+def affine_witness(P, chunk: int = 1 << 15):
+    """Indices of four affinely independent rows of ``P``, or of as many as exist (exact).
+
+    Always the first such rows (the first row, the first row differing from it, the first
+    row off their line, the first row off the plane of those three).  The scan goes in
+    chunks and stops at the first hit: on typical input the first chunk decides."""
     n = P.shape[0]
     if n == 0:
         return []
-    differs = np.flatnonzero((P != P[0]).any(axis=1))
-    if differs.size == 0:
+
+    def first(test):
+        for s in range(0, n, chunk):
+            hit = np.flatnonzero(test(P[s:s + chunk]))
+            if hit.size:
+                return s + int(hit[0])
+        return None
+
+    j = first(lambda X: (X != P[0]).any(axis=1))
+    if j is None:
         return [0]
-    j = int(differs[0])
-    a = np.broadcast_to(P[0], P.shape)
-    b = np.broadcast_to(P[j], P.shape)
-    off_line = np.zeros(n, dtype=bool)
-    for x, y in ((0, 1), (1, 2), (0, 2)):   # collinear in 3-D: collinear in every projection
-        off_line |= predicates.orient2d_signs(a[:, [x, y]], b[:, [x, y]], P[:, [x, y]]) != 0
-    if not off_line.any():
+
+    def off_line(X):
+        a, b = np.broadcast_to(P[0], X.shape), np.broadcast_to(P[j], X.shape)
+        out = np.zeros(X.shape[0], dtype=bool)
+        for x, y in ((0, 1), (1, 2), (0, 2)):   # collinear in 3-D: collinear in every projection
+            out |= predicates.orient2d_signs(a[:, [x, y]], b[:, [x, y]], X[:, [x, y]]) != 0
+        return out
+
+    k = first(off_line)
+    if k is None:
         return [0, j]
-    k = int(np.argmax(off_line))
-    c = np.broadcast_to(P[k], P.shape)
-    off_plane = np.flatnonzero(predicates.orient3d_signs(a, b, c, P) != 0)
-    if off_plane.size == 0:
+    l = first(lambda X: predicates.orient3d_signs(*(np.broadcast_to(P[i], X.shape)
+                                                    for i in (0, j, k)), X) != 0)
+    if l is None:
         return [0, j, k]
-    return [0, j, k, int(off_plane[0])]
+    return [0, j, k, l]
 
 
 def _check_empty(ctx, sink, stats):

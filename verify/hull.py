@@ -203,7 +203,12 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
         vi = np.repeat(sv[lo:hi], reps)
         offs = np.arange(int(reps.sum())) - np.repeat(cum[lo:hi] - cum[lo], reps)
         wi = snext[starts[vi] + offs]
-        sgn = _o3(P, B[fi, 0], B[fi, 1], B[fi, 2], wi)
+        # A neighbour that is a vertex of the triangle is exactly on its plane (sign 0,
+        # always passes): left out, since a zero sign costs the exact stage.
+        Bf = B[fi]
+        keep = np.flatnonzero((wi != Bf[:, 0]) & (wi != Bf[:, 1]) & (wi != Bf[:, 2]))
+        fi, vi, wi, Bf = fi[keep], vi[keep], wi[keep], Bf[keep]
+        sgn = _o3(P, Bf[:, 0], Bf[:, 1], Bf[:, 2], wi)
         bad = np.flatnonzero(sgn < 0)
         sink.many(check, bad, lambda j: (
             f"the {what} is not convex at vertex {int(vi[j])}: its neighbour {int(wi[j])} lies "
@@ -393,12 +398,15 @@ def _reference_signs(P, F):
     """Per facet, the exact side (+1 inner, as for an outward facet) of some point off its
     line/plane, or 0 when every point is on it (the points do not span the full dimension).
 
-    A few extreme points decide almost every facet; the rest are tested against a set of
-    affinely independent points, one of which is off any line or plane."""
+    Any point off a facet's plane will do: the orientation it gives is only a proposal,
+    and the surface and coverage checks that follow certify (or refute) the oriented
+    facets whichever point chose it.  So the facet vertices are tried first (a handful
+    of extreme ones, then an affinely independent set of them: when the vertices span
+    the full dimension one of those is off every facet's plane); only facets all of
+    whose vertices' span lies in their plane fall back to the same search over all points."""
     from .check3d import affine_witness
 
     m, dim = F.shape
-    n = P.shape[0]
     out = np.zeros(m, dtype=np.int8)
     cols = [F[:, j] for j in range(dim)]
 
@@ -407,31 +415,33 @@ def _reference_signs(P, F):
             return predicates.orient2d_signs(P[cols[0][rows]], P[cols[1][rows]], P[q])
         return _o3(P, cols[0][rows], cols[1][rows], cols[2][rows], q)
 
-    cand = np.unique(np.concatenate([np.argmin(P, axis=0), np.argmax(P, axis=0),
-                                     np.linspace(0, n - 1, min(n, 16)).astype(np.int64)]))
-    witness = affine_witness(np.pad(P, ((0, 0), (0, 3 - dim)))) if dim == 3 else \
-        affine_witness(np.pad(P, ((0, 0), (0, 1))))[:3]
+    def candidates(idx):
+        Q = P[idx]
+        extreme = np.concatenate([np.argmin(Q, axis=0), np.argmax(Q, axis=0),
+                                  np.linspace(0, idx.size - 1, min(idx.size, 16)).astype(np.int64)])
+        witness = affine_witness(np.pad(Q, ((0, 0), (0, 3 - dim))))[:dim + 1]
+        return list(idx[np.unique(extreme)]) + list(idx[witness])
+
     todo = np.arange(m)
-    for q in list(cand) + list(witness):
-        if todo.size == 0:
-            break
-        s = sign(todo, np.full(todo.size, q))
-        hit = s != 0
-        out[todo[hit]] = s[hit]
-        todo = todo[~hit]
+    for idx in (np.unique(F), np.arange(P.shape[0])):
+        for q in candidates(idx):
+            if todo.size == 0:
+                return out
+            s = sign(todo, np.full(todo.size, q))
+            hit = s != 0
+            out[todo[hit]] = s[hit]
+            todo = todo[~hit]
     return out
 
 
 def _orient_facets(P, F, orientation, sink, state):
     dim = F.shape[1]
     if dim == 3:
-        axes = _projection(P, F[:, 0], F[:, 1], F[:, 2])
         degenerate = np.ones(F.shape[0], dtype=bool)
         for pair in ((0, 1), (1, 2), (0, 2)):
             degenerate &= predicates.orient2d_signs(P[F[:, 0]][:, list(pair)],
                                                     P[F[:, 1]][:, list(pair)],
                                                     P[F[:, 2]][:, list(pair)]) == 0
-        del axes
         sink.many("orientation", np.flatnonzero(degenerate), lambda t: (
             f"facet {t} {tuple(int(v) for v in F[t])} is degenerate: its vertices are collinear",
             {"facets": [int(t)], "points": [int(v) for v in F[t]]}, {"facet": [int(v) for v in F[t]]}))
@@ -531,7 +541,7 @@ def _hull_points(P, state, sink, stats):
             {"points": [int(q[i]), int(ef[i]), int(et[i])]},
             orient2d_certificate(P, [int(ef[i]), int(et[i]), int(q[i])])))
         return
-    outside_face = locate_in_convex(P, F, q)
+    outside_face = _locate_points(P, F, q, stats)
     out = np.flatnonzero(outside_face >= 0)
     stats["points_checked"] = int(q.size)
     sink.many("coverage", out, lambda i: (
@@ -543,31 +553,361 @@ def _hull_points(P, state, sink, stats):
               _OUTSIDE)))
 
 
-def _inside_inner_box(P, F, q):
-    """Which query points lie in an axis-parallel box proven (exactly) to be inside the hull.
+# --------------------------------------------------------------------------- coverage (3-D)
+#
+# Every point must be proven inside or on the certified convex surface F.  Proofs, cheapest
+# first, each exact:
+#   * a box or a grid cell whose 8 corners are proven inside the hull lies inside it
+#     (convexity); a point in such a closed box is inside by exact coordinate comparisons
+#     (grid cells are bounded by multiples of a power of two, so a point's cell index is
+#     an exact floor of an exact power-of-two scaling);
+#   * otherwise a walk over the fan of tetrahedra (o, facet), o a double proven strictly
+#     inside every facet: three exact orient3d signs say whether the point lies in the
+#     cone from o over a facet (or across which edge to step to the neighbouring facet),
+#     and one more, against that facet's plane, decides inside (in the closed
+#     tetrahedron) or outside (strictly beyond a facet's plane: a certificate);
+#   * a point the walk has not placed within its step budget is tested exactly against
+#     every facet.
+# Floats only choose where a walk starts and which box sizes to try.
 
-    The box is the bounding box of the points shrunk towards its centre by the first of
-    a few fractions for which all 8 corners (doubles, so exact predicate arguments) lie
-    inside or on every facet; a convex hull holding the corners holds the box, and a
-    point in the box is then inside by coordinate comparisons alone."""
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    mid, half = (lo + hi) / 2, (hi - lo) / 2
+_WALK_STEPS = 48
+
+
+def _interior_point(P, F):
+    """A double strictly inside every (outward) facet of ``F``, exactly checked, or None."""
+    from .check3d import affine_witness
+
+    V = np.unique(F)
+    Q = P[V]
+    w = affine_witness(Q)
+    cands = []
+    with np.errstate(all="ignore"):
+        # Quarter first: exact for normal doubles and cannot overflow in the sum.
+        cands.append(np.mean(Q * 0.25, axis=0) * 4)
+        if len(w) == 4:
+            cands.append(np.mean(Q[w] * 0.25, axis=0) * 4)
+    A, B, C = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
+    for o in cands:
+        if np.isfinite(o).all() and \
+                (predicates.orient3d_signs(A, B, C, np.broadcast_to(o, A.shape)) > 0).all():
+            return o
+    return None
+
+
+def _neighbours(F):
+    """(m, 3): the facet across edge (F[f, e], F[f, e + 1]) of each facet f (closed,
+    consistently oriented surface: each directed edge's reverse is on exactly one facet)."""
     m = F.shape[0]
-    for frac in (0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4):
-        blo, bhi = mid - half * frac, mid + half * frac
-        if not (np.isfinite(blo).all() and np.isfinite(bhi).all()):
-            continue
-        corners = np.array([[x, y, z] for x in (blo[0], bhi[0]) for y in (blo[1], bhi[1])
-                            for z in (blo[2], bhi[2])])
-        A, B, C = (np.repeat(P[F[:, j]], 8, axis=0) for j in range(3))
-        signs = predicates.orient3d_signs(A, B, C, np.tile(corners, (m, 1)))
-        if (signs >= 0).all():
-            inbox = np.ones(P.shape[0], dtype=bool)
-            for j in range(3):
-                col = P[:, j]
-                inbox &= (col >= blo[j]) & (col <= bhi[j])
-            return inbox[q]
-    return np.zeros(q.size, dtype=bool)
+    u, v = F.ravel(), F[:, [1, 2, 0]].ravel()
+    n = int(F.max()) + 1
+    key = u * n + v
+    order = np.argsort(key, kind="stable")
+    pos = np.searchsorted(key[order], v * n + u)
+    return (order[pos] // 3).reshape(m, 3)
+
+
+class _Locator:
+    """Exact point location in a certified convex surface (see the comment above)."""
+
+    def __init__(self, P, F, o):
+        self.P, self.F, self.o = P, F, o
+        self.nbr = _neighbours(F)
+        with np.errstate(all="ignore"):
+            # The float guess of the facet where the ray from o through x leaves: the one
+            # maximizing n.(x - o) / n.(a - o); a power-of-two scale keeps it finite.
+            _, e = np.frexp(np.abs(P[np.unique(F)] - o).max())
+            self.e = int(e)
+            A, B, C = (np.ldexp(P[F[:, j]] - o, -self.e) for j in range(3))
+            nrm = np.cross(B - A, C - A)
+            h = np.einsum("fj,fj->f", nrm, A)
+            self.W = np.nan_to_num(nrm / h[:, None])          # (m, 3)
+            cen = (A + B + C) / 3
+        # Direction bins (a cube map around o) each hold a facet near them: a walk's start.
+        # Coarse bins take the facets whose centroids fall in them (an empty bin: the float
+        # guess for its centre direction).
+        m = F.shape[0]
+        self.r = r = max(1, int(np.sqrt(m / 24)))
+        table = np.full(6 * r * r, -1, dtype=np.int64)
+        table[self._bins(cen)] = np.arange(m)
+        empty = np.flatnonzero(table < 0)
+        if empty.size and empty.size * m <= 1 << 24:
+            table[empty] = self._argmax(self._bin_centres(empty))
+        elif empty.size:
+            # too many for the float guess: the facet of the nearest filled bin before it
+            # (or, for the first ones, after it)
+            filled = np.flatnonzero(table >= 0)
+            at = np.clip(np.searchsorted(filled, empty) - 1, 0, filled.size - 1)
+            table[empty] = table[filled[at]]
+        self.table = table
+
+    def refine(self, factor=3):
+        """Finer bins, each holding the facet whose cone (from o) holds its centre
+        direction, found by walks from the coarse bins: later walks start closer."""
+        r = self.r * factor
+        bins = np.arange(6 * r * r)
+        coarse = self.table
+        self.r = r
+        D = self._bin_centres(bins)
+        self.r, self.table = r // factor, coarse
+        with np.errstate(all="ignore"):
+            X = self.o + np.ldexp(D, self.e)
+        ok = np.isfinite(X).all(axis=1)
+        table = self.start(np.where(ok[:, None], X, self.o))
+        st, g = self.locate(X[ok], cone_only=True)
+        table[ok] = np.where(st != 0, g, table[ok])
+        self.r, self.table = r, table
+
+    def _bins(self, U):
+        with np.errstate(all="ignore"):
+            aU = np.abs(U)
+            a = np.argmax(aU, axis=1)
+            rows = np.arange(U.shape[0])
+            major = aU[rows, a]
+            s = U[rows, (a + 1) % 3] / major
+            t = U[rows, (a + 2) % 3] / major
+            r = self.r
+            i = np.clip(np.nan_to_num((s + 1) * (r / 2)), 0, r - 1).astype(np.int64)
+            j = np.clip(np.nan_to_num((t + 1) * (r / 2)), 0, r - 1).astype(np.int64)
+            face = 2 * a + (U[rows, a] < 0)
+        return (face * r + i) * r + j
+
+    def _bin_centres(self, bins):
+        r = self.r
+        face, rest = np.divmod(bins, r * r)
+        i, j = np.divmod(rest, r)
+        a, neg = np.divmod(face, 2)
+        U = np.zeros((bins.size, 3))
+        rows = np.arange(bins.size)
+        U[rows, a] = np.where(neg == 1, -1.0, 1.0)
+        U[rows, (a + 1) % 3] = (i + 0.5) * (2 / r) - 1
+        U[rows, (a + 2) % 3] = (j + 0.5) * (2 / r) - 1
+        return U
+
+    def _argmax(self, U, chunk=1 << 22):
+        out = np.empty(U.shape[0], dtype=np.int64)
+        step = max(1, chunk // max(self.W.shape[0], 1))
+        for s in range(0, U.shape[0], step):
+            out[s:s + step] = np.argmax(U[s:s + step] @ self.W.T, axis=1)
+        return out
+
+    def start(self, X):
+        """Float guesses of each point's facet (a direction bin's facet)."""
+        with np.errstate(all="ignore"):
+            return self.table[self._bins(X - self.o)]
+
+    def locate(self, X, steps=_WALK_STEPS, cone_only=False):
+        """Per row of ``X`` (float64 (k, 3)): (status, facet).  status 1: inside or on the
+        hull (in the closed tetrahedron (o, facet)); -1: strictly outside ``facet``'s
+        plane; 0: not placed within ``steps`` steps of the walk (no claim).  With
+        ``cone_only`` the plane test is left out (status 1 for every placed point)."""
+        P, F, nbr = self.P, self.F, self.nbr
+        k = X.shape[0]
+        g = self.start(X)
+        status = np.zeros(k, dtype=np.int8)
+        placed = np.zeros(k, dtype=bool)
+        active = np.arange(k)
+        for step in range(steps):
+            if active.size == 0:
+                break
+            ga, x = g[active], X[active]
+            a, b, c = P[F[ga, 0]], P[F[ga, 1]], P[F[ga, 2]]
+            na = active.size
+            O = np.broadcast_to(self.o, (3 * na, 3))
+            # orient3d(o, a, b, x) > 0: x is strictly beyond the plane through o and edge
+            # (a, b), on the side away from c (for c itself the sign is -orient3d(a, b, c, o)
+            # < 0); likewise for edges (b, c) and (c, a).
+            s = predicates.orient3d_signs(O, np.concatenate([a, b, c]), np.concatenate([b, c, a]),
+                                          np.concatenate([x, x, x])).reshape(3, na)
+            beyond = s > 0
+            inside_cone = ~beyond.any(axis=0)
+            placed[active[inside_cone]] = True
+            move = np.flatnonzero(~inside_cone)
+            if move.size:
+                # Leave across the first edge beyond, in an order that rotates with the step
+                # (a fixed order can cycle in a walk on a non-Delaunay triangulation).
+                rot = np.roll(beyond[:, move], -(step % 3), axis=0)
+                edge = (np.argmax(rot, axis=0) + step) % 3
+                g[active[move]] = nbr[ga[move], edge]
+            active = active[move]
+        done = np.flatnonzero(placed)
+        if cone_only:
+            status[done] = 1
+        elif done.size:
+            gd = g[done]
+            side = predicates.orient3d_signs(P[F[gd, 0]], P[F[gd, 1]], P[F[gd, 2]], X[done])
+            status[done] = np.where(side >= 0, 1, -1)
+        return status, g
+
+
+_BOX_FRACTIONS = (0.999, 0.995, 0.98, 0.95, 0.9, 0.8, 0.65, 0.5, 0.35)
+
+
+def _inner_boxes(P, V, loc, most=12):
+    """Boxes proven inside the hull, largest first, as (lo, hi) pairs.
+
+    Candidates: the vertices' bounding box shrunk towards its centre by a fraction per
+    axis (every combination of :data:`_BOX_FRACTIONS`); a box is proven when its 8
+    corners (doubles) are proven inside.  Only boxes contained in no other proven box
+    are kept (a union of boxes: a cross of slabs covers more of a ball than one cube)."""
+    lo, hi = P[V].min(axis=0), P[V].max(axis=0)
+    fr = np.array(_BOX_FRACTIONS)
+    k = fr.size
+    with np.errstate(all="ignore"):
+        mid, half = lo / 2 + hi / 2, hi / 2 - lo / 2
+        # ends[j, side, i]: coordinate j of the low (side 0) or high side of fraction i
+        ends = np.stack([mid[:, None] - half[:, None] * fr, mid[:, None] + half[:, None] * fr],
+                        axis=1)
+    gx, gy, gz = np.meshgrid(ends[0].ravel(), ends[1].ravel(), ends[2].ravel(), indexing="ij")
+    corners = np.column_stack([gx.ravel(), gy.ravel(), gz.ravel()])
+    ok = np.zeros(corners.shape[0], dtype=bool)
+    rows = np.flatnonzero(np.isfinite(corners).all(axis=1))
+    if rows.size:
+        ok[rows] = loc.locate(corners[rows])[0] == 1
+    ok = ok.reshape(2, k, 2, k, 2, k).all(axis=(0, 2, 4))
+    cum = ok.copy()
+    for ax in range(3):
+        cum = np.logical_or.accumulate(cum, axis=ax)
+    dominated = np.zeros_like(ok)
+    dominated[1:] |= cum[:-1]
+    dominated[:, 1:] |= cum[:, :-1]
+    dominated[:, :, 1:] |= cum[:, :, :-1]
+    best = np.argwhere(ok & ~dominated)
+    volume = fr[best[:, 0]] * fr[best[:, 1]] * fr[best[:, 2]]
+    best = best[np.argsort(-volume, kind="stable")][:most]
+    return [(ends[[0, 1, 2], 0, b], ends[[0, 1, 2], 1, b]) for b in best]
+
+
+def _in_box_all(P, box, chunk=1 << 16):
+    """Which rows of ``P`` lie in the closed box (exact comparisons), in cache-sized chunks."""
+    blo, bhi = box
+    out = np.empty(P.shape[0], dtype=bool)
+    for s in range(0, P.shape[0], chunk):
+        T = P[s:s + chunk].T.copy()
+        m = out[s:s + chunk]
+        np.greater_equal(T[0], blo[0], out=m)
+        for j in range(3):
+            m &= T[j] >= blo[j]
+            m &= T[j] <= bhi[j]
+    return out
+
+
+def _in_box(P, idx, box):
+    blo, bhi = box
+    X = P[idx]
+    inside = np.ones(idx.size, dtype=bool)
+    for j in range(3):
+        col = X[:, j]
+        inside &= (col >= blo[j]) & (col <= bhi[j])
+    return inside
+
+
+def _grid_level(P, idx, loc, cells):
+    """Which points ``P[idx]`` lie in a cell, proven inside the hull, of a grid of about
+    ``cells`` cubes per axis over their bounding box; None when the grid would need more
+    corner tests than it could save."""
+    X = P[idx]
+    lo, hi = X.min(axis=0), X.max(axis=0)
+    span = float((hi - lo).max())
+    if not span > 0 or not np.isfinite(span):
+        return None
+    # Cell side 2**-e, a power of two, so that floor(x * 2**e) is an exact cell index and
+    # cell corners k * 2**-e are exact doubles; capped so that cell indices stay below
+    # 2**51 (their float arithmetic then is exact integer arithmetic).
+    e = -int(np.frexp(span / cells)[1])
+    big = int(np.frexp(np.abs(np.concatenate([lo, hi])).max())[1])
+    e = min(e, 51 - big)
+    k0 = np.floor(np.ldexp(lo, e))
+    G = (np.floor(np.ldexp(hi, e)) - k0 + 1).astype(np.int64)
+    ncell = int(np.prod(G))
+    if ncell > 8 * idx.size:
+        return None
+    fid = np.zeros(idx.size)
+    for j in range(3):
+        f = np.floor(np.ldexp(X[:, j], e))
+        if e <= -2:
+            # x * 2**e rounds to -0.0 only for tiny negative x (then the floor is -1)
+            f[(f == 0) & (X[:, j] < 0)] = -1
+        fid = fid * G[j] + (f - k0[j])
+    cid = fid.astype(np.int64)
+    occ = (np.bincount(cid, minlength=ncell) > 0).reshape(G)
+    need = np.zeros(G + 1, dtype=bool)
+    for dx in (0, 1):
+        for dy in (0, 1):
+            for dz in (0, 1):
+                need[dx:dx + G[0], dy:dy + G[1], dz:dz + G[2]] |= occ
+    nodes = np.argwhere(need)
+    if nodes.shape[0] > idx.size // 2:
+        return None
+    with np.errstate(all="ignore"):
+        NX = np.ldexp(k0 + nodes, -e)
+    good = np.flatnonzero(np.isfinite(NX).all(axis=1))
+    node_in = np.zeros(G + 1, dtype=bool)
+    st = loc.locate(NX[good])[0]
+    hit = nodes[good[st == 1]]
+    node_in[hit[:, 0], hit[:, 1], hit[:, 2]] = True
+    cell_in = np.ones(G, dtype=bool)
+    for dx in (0, 1):
+        for dy in (0, 1):
+            for dz in (0, 1):
+                cell_in &= node_in[dx:dx + G[0], dy:dy + G[1], dz:dz + G[2]]
+    return cell_in.ravel()[cid]
+
+
+def _locate_points(P, F, q, stats):
+    """Like :func:`locate_in_convex`, by boxes, grid cells and walks (see above)."""
+    result = np.full(q.size, -1, dtype=np.int64)
+    if q.size == 0:
+        return result
+    o = _interior_point(P, F)
+    if o is None:
+        stats["coverage_method"] = "fan from a vertex"
+        return locate_in_convex(P, F, q)
+    stats["coverage_method"] = "boxes and walks"
+    loc = _Locator(P, F, o)
+    todo = np.arange(q.size)
+    boxes = _inner_boxes(P, np.unique(F), loc)
+    for i, box in enumerate(boxes):
+        if todo.size == 0:
+            break
+        todo = todo[~(_in_box_all(P, box)[q] if i == 0 else _in_box(P, q[todo], box))]
+    stats["inner_boxes"] = len(boxes)
+    stats["points_in_inner_boxes"] = int(q.size - todo.size)
+    if todo.size > 8 * F.shape[0]:
+        loc.refine()
+    for cells in (16, 32, 64):
+        if todo.size < max(4096, q.size // 50):
+            break
+        inside = _grid_level(P, q[todo], loc, cells)
+        if inside is None:
+            break
+        todo = todo[~inside]
+    stats["points_walked"] = int(todo.size)
+    if todo.size:
+        status, g = loc.locate(P[q[todo]])
+        out = status == -1
+        result[todo[out]] = g[out]
+        todo = todo[status == 0]
+    stats["points_tested_against_every_facet"] = int(todo.size)
+    if todo.size:
+        result[todo] = _every_facet(P, F, q[todo])
+    return result
+
+
+def _every_facet(P, F, q):
+    """For each query index: -1 if on the inner closed side of every facet, else the first
+    facet it lies strictly outside (exact; m signs a point)."""
+    result = np.full(q.size, -1, dtype=np.int64)
+    m = F.shape[0]
+    step = max(1, (1 << 20) // max(m, 1))
+    for s in range(0, q.size, step):
+        idx = np.arange(s, min(s + step, q.size))
+        qq = np.repeat(q[idx], m)
+        fr = np.tile(np.arange(m), idx.size)
+        sg = _o3(P, F[fr, 0], F[fr, 1], F[fr, 2], qq).reshape(idx.size, m)
+        neg = sg < 0
+        hit = neg.any(axis=1)
+        result[idx[hit]] = np.argmax(neg[hit], axis=1)
+    return result
 
 
 def locate_in_convex(P, F, q, chunk: int = 1 << 13):
@@ -601,7 +941,7 @@ def locate_in_convex(P, F, q, chunk: int = 1 << 13):
         nrm = np.cross(B - A, C - A)
         h = np.einsum("fj,fj->f", nrm, A)
         W = np.nan_to_num((nrm / h[:, None]).T)   # (3, k)
-    inside = _inside_inner_box(P, F, q)
+    inside = np.zeros(q.size, dtype=bool)
     todo = np.flatnonzero(~inside)
     for s in range(0, todo.size, chunk):
         e_ = min(s + chunk, todo.size)
@@ -614,14 +954,6 @@ def locate_in_convex(P, F, q, chunk: int = 1 << 13):
             ok &= (got == 0) | (got == ref[g])
         inside[todo[s:e_]] = ok
     rest = np.flatnonzero(~inside)
-    m = F.shape[0]
-    step = max(1, (1 << 20) // max(m, 1))
-    for s in range(0, rest.size, step):
-        idx = rest[s:s + step]
-        qq = np.repeat(q[idx], m)
-        fr = np.tile(np.arange(m), idx.size)
-        sg = _o3(P, F[fr, 0], F[fr, 1], F[fr, 2], qq).reshape(idx.size, m)
-        neg = sg < 0
-        hit = neg.any(axis=1)
-        result[idx[hit]] = np.argmax(neg[hit], axis=1)
+    if rest.size:
+        result[rest] = _every_facet(P, F, q[rest])
     return result
