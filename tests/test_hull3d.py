@@ -157,3 +157,259 @@ def test_2d_polygon_hulls():
     a, b = Q[E[0, 0]], Q[E[0, 1]]
     S = np.vstack([Q, [a + (b - a) * 0.0]])
     assert verify.check_hull(S, E).ok
+
+
+# --------------------------------------------------------------------------- coverage in 3-D
+# The point location behind the coverage check (proven inner boxes, grid cells, walks over
+# the fan from an interior point) against brute force: every point against every facet.
+
+from fractions import Fraction  # noqa: E402
+
+import predicates  # noqa: E402
+
+
+def _oracle_signs(P, F, X):
+    """(len(X), len(F)) exact orient3d signs of every point against every facet, with
+    Fractions (orient3d(a, b, c, d) = -sign(((b - a) x (c - a)) . (d - a)))."""
+    Q = [[Fraction(float(v)) for v in p] for p in np.asarray(P)]
+    planes = []
+    for a, b, c in (tuple(Q[i] for i in f) for f in np.asarray(F).tolist()):
+        u = [b[k] - a[k] for k in range(3)]
+        w = [c[k] - a[k] for k in range(3)]
+        n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]]
+        planes.append((n, a))
+    out = np.zeros((len(X), len(F)), dtype=np.int64)
+    for i, x in enumerate(np.asarray(X).tolist()):
+        x = [Fraction(v) for v in x]
+        for j, (n, a) in enumerate(planes):
+            d = sum(n[k] * (x[k] - a[k]) for k in range(3))
+            out[i, j] = -((d > 0) - (d < 0))
+    return out
+
+
+def _exact_signs(P, F, X):
+    """The same matrix with predicates.orient3d_signs (for sets too large for Fractions)."""
+    k, m = len(X), len(F)
+    A, B, C = (np.tile(P[F[:, j]], (k, 1)) for j in range(3))
+    return predicates.orient3d_signs(A, B, C, np.repeat(X, m, axis=0)).reshape(k, m)
+
+
+def test_fraction_plane_oracle_agrees_with_orient3d_oracle(hull3):
+    P, F = hull3
+    X = P[:5] + 0.01
+    S = _oracle_signs(P, F[:7], X)
+    for i in range(5):
+        for j in range(7):
+            a, b, c = (P[v] for v in F[j])
+            assert S[i, j] == oracles.orient3d(*a, *b, *c, *X[i])
+
+
+def _ball(rng, n, scale=1.0):
+    X = rng.normal(size=(n, 3))
+    X /= np.linalg.norm(X, axis=1)[:, None]
+    return X * (rng.random(n)[:, None] ** (1 / 3)) * scale
+
+
+def _outward_hull(P):
+    from scipy.spatial import ConvexHull
+
+    return _outward(P, ConvexHull(P).simplices)
+
+
+def _integer_hull(seed, n=70):
+    """Integer points in a ball of radius 64 (facet points with dyadic barycentric
+    coordinates are then exact doubles) and their outward hull facets."""
+    rng = np.random.default_rng(seed)
+    P = np.round(_ball(rng, n, 64.0))
+    P = np.unique(P, axis=0)
+    return P, _outward_hull(P)
+
+
+def _planted(P, F, rng, count=8):
+    """Points exactly on facets (barycentric 1/4, 1/2, 1/4: exact doubles for integer
+    vertices), and for each one the nearest double just outside and just inside its facet
+    (one ulp along a coordinate)."""
+    on, out, inn = [], [], []
+    for f in rng.choice(len(F), size=count, replace=False):
+        a, b, c = (P[v] for v in F[f])
+        p = a + (b - a) * 0.5 + (c - a) * 0.25
+        on.append(p)
+        for k in range(3):
+            for d in (np.inf, -np.inf):
+                x = p.copy()
+                x[k] = np.nextafter(x[k], d)
+                s = oracles.orient3d(*a, *b, *c, *x)
+                (out if s < 0 else inn).append(x)
+    return np.array(on), np.array(out), np.array(inn)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_coverage_matches_brute_force_with_planted_points(seed):
+    rng = np.random.default_rng(seed)
+    P, F = _integer_hull(seed)
+    on, out, inn = _planted(P, F, rng)
+    inside = _ball(rng, 60, 40.0)
+    far = np.array([[100.0, 0, 0], [0, -90.0, 5], [70.0, 70, 70]])
+    X = np.vstack([inside, on, out, inn, far, [P.mean(axis=0)]])
+    Q = np.vstack([P, X])
+    S = _oracle_signs(P, F, X)
+    expect_out = set((len(P) + np.flatnonzero((S < 0).any(axis=1))).tolist())
+    assert len(expect_out) >= len(out) + len(far)     # the planted points are outside
+    r = verify.check_hull(Q, F, failure_cap=10**6)
+    got = {f.indices["points"][-1]: f for f in r.failures_of("coverage")}
+    assert set(got) == expect_out
+    for i, f in got.items():
+        # the named facet is one the point is strictly outside of
+        assert S[i - len(P), f.indices["facets"][0]] == -1
+        assert f.certificate["sign"] == -1
+    assert r.stats["points_checked"] == len(Q) - r.stats["hull_vertices"]
+    # without the outside points the same hull is valid
+    keep = np.array(sorted(set(range(len(Q))) - expect_out))
+    assert verify.check_hull(Q[keep], F).ok
+
+
+def _oriented(P, F):
+    from verify.checker import _Sink
+    from verify.hull import _orient_facets
+
+    state = {}
+    _orient_facets(P, F, "outward", _Sink(5), state)
+    return state["F"]
+
+
+def test_walk_places_every_point_exactly():
+    from verify.hull import _interior_point, _Locator
+
+    rng = np.random.default_rng(5)
+    P = _ball(rng, 400)
+    F = _outward_hull(P)
+    o = _interior_point(P, F)
+    assert o is not None
+    S0 = _exact_signs(P, F, o[None, :])
+    assert (S0 > 0).all()                       # strictly inside every facet
+    loc = _Locator(P, F, o)
+    X = np.vstack([_ball(rng, 300, 1.3), P[:50], o[None, :], [[9.0, 9, 9], [-1e3, 0, 0]]])
+    S = _exact_signs(P, F, X)
+    for refine in (False, True):
+        if refine:
+            loc.refine()
+        status, g = loc.locate(X)
+        assert (status != 0).all()
+        inside = (S >= 0).all(axis=1)
+        assert np.array_equal(status == 1, inside)
+        assert (S[np.flatnonzero(status == -1), g[status == -1]] == -1).all()
+    # too few steps: no claim, never a wrong one
+    status, g = loc.locate(X, steps=1)
+    assert (status == 0).any()
+    assert ((S >= 0).all(axis=1)[status == 1]).all()
+    assert (S[np.flatnonzero(status == -1), g[status == -1]] == -1).all()
+
+
+@pytest.mark.parametrize("shape", ["ball", "cube"])
+def test_inner_boxes_are_inside(shape):
+    from verify.hull import _inner_boxes, _interior_point, _Locator
+
+    rng = np.random.default_rng(6)
+    P = _ball(rng, 3000) if shape == "ball" else rng.random((3000, 3))
+    F = _outward_hull(P)
+    loc = _Locator(P, F, _interior_point(P, F))
+    boxes = _inner_boxes(P, np.unique(F), loc)
+    assert len(boxes) >= (3 if shape == "ball" else 1)
+    corners = np.array([[b[x][0], b[y][1], b[z][2]] for b in boxes
+                        for x in (0, 1) for y in (0, 1) for z in (0, 1)])
+    assert (_oracle_signs(P, F, corners) >= 0).all()
+    # the union covers more than the best single box on a ball (a cross of slabs)
+    cover = lambda bs: np.any([((P >= lo) & (P <= hi)).all(axis=1) for lo, hi in bs], axis=0)
+    if shape == "ball":
+        assert cover(boxes).sum() > cover(boxes[:1]).sum()
+
+
+def test_grid_cells_are_inside_and_cover_a_ball():
+    from verify.hull import _grid_level, _interior_point, _Locator
+
+    rng = np.random.default_rng(7)
+    P = _ball(rng, 30000)
+    F = _outward_hull(P)
+    loc = _Locator(P, F, _interior_point(P, F))
+    # hull vertices pushed out by 0.1% (outside: the origin is inside) join the queries
+    V = np.unique(F)
+    Q = np.vstack([P, P[V] * 1.001])
+    idx = np.concatenate([np.flatnonzero(np.bincount(F.ravel(), minlength=len(P)) == 0),
+                          np.arange(len(P), len(Q))])
+    inside = _grid_level(Q, idx, loc, 16)
+    assert inside is not None and inside.mean() > 0.5
+    claimed = idx[inside]
+    assert claimed.max() < len(P)                      # no pushed-out point claimed
+    assert (_exact_signs(P, F, Q[claimed[::20]]) >= 0).all()
+    assert (_exact_signs(P, F, Q[len(P):]) < 0).any(axis=1).all()
+    r = verify.check_hull(P, F)
+    assert r.ok and r.stats["points_in_grid_cells"] > 0
+
+
+def test_many_points_with_planted_outsiders_use_every_stage():
+    rng = np.random.default_rng(8)
+    P = _ball(rng, 40000)
+    F = _outward_hull(P)
+    # just beyond the middle of a few facets (nearest doubles outside), and one far away
+    out = []
+    for f in F[:: max(1, len(F) // 6)]:
+        a, b, c = P[f]
+        p = (a + b + c) / 3
+        nrm = np.cross(b - a, c - a)
+        for t in range(1, 60):
+            x = p + nrm / np.linalg.norm(nrm) * (2.0 ** -52) * t
+            if oracles.orient3d(*a, *b, *c, *x) < 0:
+                out.append(x)
+                break
+    out.append([0.0, 0.0, 2.0])
+    Q = np.vstack([P, out])
+    r = verify.check_hull(Q, F, failure_cap=10**6)
+    bad = sorted(f.indices["points"][-1] for f in r.failures_of("coverage"))
+    assert bad == list(range(len(P), len(Q)))
+    s = r.stats
+    assert s["points_in_inner_boxes"] > 0 and s["points_in_grid_cells"] > 0 \
+        and s["points_walked"] > 0 and s["coverage_method"] == "boxes and walks"
+
+
+def test_few_vertices_and_a_sliver_hull():
+    rng = np.random.default_rng(9)
+    # a tetrahedron with many points inside (4 hull vertices)
+    T = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    w = rng.dirichlet(np.ones(4), size=6000)
+    P = np.vstack([T, w @ T])
+    F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    S = _exact_signs(T, F, P)
+    expect = set(np.flatnonzero((S < 0).any(axis=1)).tolist())
+    r = verify.check_hull(P, F, failure_cap=10**6)
+    assert {f.indices["points"][-1] for f in r.failures_of("coverage")} == expect
+    # a sliver whose apex is 1 subnormal above the base: no double strictly inside is
+    # found by averaging, so coverage falls back to the fan from a vertex
+    S4 = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0.25, 0.25, 5e-324]])
+    X = np.array([[0.2, 0.2, 0.0], [0.25, 0.25, 0.0], [0.1, 0.1, 5e-324], [0.3, 0.3, -5e-324]])
+    Q = np.vstack([S4, X])
+    F4 = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    r = verify.check_hull(Q, F4, failure_cap=100)
+    SX = _oracle_signs(S4, F4, X)
+    assert r.stats["coverage_method"] == "fan from a vertex"
+    assert {f.indices["points"][-1] for f in r.failures_of("coverage")} == \
+        set((4 + np.flatnonzero((SX < 0).any(axis=1))).tolist())
+
+
+def test_reference_signs_fall_back_to_all_points():
+    # Two triangles on the same three vertices: the vertices span only their plane, a
+    # fourth point does not; the orientation comes from it and the surface then fails.
+    P = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    r = verify.check_hull(P, [[0, 1, 2], [0, 2, 1]], orientation="any")
+    assert r.failed_checks == ["hull"]
+
+
+def test_affine_witness_beyond_the_first_chunk():
+    from verify.check3d import affine_witness
+
+    P = np.zeros((3000, 3))
+    P[:, 0] = np.arange(3000)
+    assert affine_witness(P, chunk=1000) == [0, 1]
+    P[2500, 1] = 1.0
+    assert affine_witness(P, chunk=1000) == [0, 1, 2500]
+    P[2999, 2] = -1.0
+    assert affine_witness(P, chunk=1000) == [0, 1, 2500, 2999] == affine_witness(P)

@@ -874,6 +874,7 @@ def _locate_points(P, F, q, stats):
     stats["points_in_inner_boxes"] = int(q.size - todo.size)
     if todo.size > 8 * F.shape[0]:
         loc.refine()
+    before = todo.size
     for cells in (16, 32, 64):
         if todo.size < max(4096, q.size // 50):
             break
@@ -881,6 +882,7 @@ def _locate_points(P, F, q, stats):
         if inside is None:
             break
         todo = todo[~inside]
+    stats["points_in_grid_cells"] = int(before - todo.size)
     stats["points_walked"] = int(todo.size)
     if todo.size:
         status, g = loc.locate(P[q[todo]])
