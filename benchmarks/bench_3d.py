@@ -6,8 +6,10 @@
    Kuhn tetrahedralization of a k x k x k lattice (every interior face a
    cospherical tie), with the peak memory of the check (tracemalloc: numpy
    reports its buffers; inputs excluded).
-2. ``verify.check_hull`` of scipy's ConvexHull of N uniform points against the
-   ConvexHull build time (goal at 1e6: at most 1x).
+2. ``verify.check_hull`` of scipy's ConvexHull against the ConvexHull build time:
+   N uniform points in the unit cube (goal at 1e6: at most 1x) and in the unit ball,
+   N/10 points rounded onto the unit sphere (nearly all of them vertices) and N in the
+   unit square (the 2-D path), with peak memory.
 3. Our exact triangulator ``triangulate.delaunay`` on N uniform points against
    scipy (goal: 1e4 in <= 10 s, 1e5 in <= 180 s).  TetGen is not timed: the
    ``tetgen`` package cannot tetrahedralize a bare point set (see fuzz/targets3d.py).
@@ -120,20 +122,47 @@ def main(argv=None) -> int:
     return status
 
 
+def _ball(rng, n):
+    """n points uniform in the unit ball."""
+    X = rng.normal(size=(n, 3))
+    X /= np.linalg.norm(X, axis=1)[:, None]
+    return X * rng.random(n)[:, None] ** (1 / 3)
+
+
+def _sphere(rng, n):
+    """n points rounded onto the unit sphere (normalized doubles: on it or an ulp off)."""
+    X = rng.normal(size=(n, 3))
+    return X / np.linalg.norm(X, axis=1)[:, None]
+
+
 def _hull_section(rng, hull_n, repeat):
     import scipy.spatial as sp
 
     import verify
 
     status = 0
-    print("\nverify.check_hull (scipy.spatial.ConvexHull input)")
-    P = rng.random((hull_n, 3))
-    tb, h = _best(lambda: sp.ConvexHull(P), repeat)
-    tv, r = _best(lambda: verify.check_hull(h), repeat)
-    print(f"uniform {hull_n:,}: {len(h.simplices)} facets, scipy build {tb:.2f} s, check_hull "
-          f"{tv:.2f} s, ratio {tv / tb:.2f} (goal <= 1), valid {r.ok}")
-    if hull_n == 1_000_000 and tv > tb:
-        status = 1
+    small = hull_n // 10
+    cases = [(f"cube uniform {hull_n:,}", lambda: rng.random((hull_n, 3)), 1.0),
+             (f"ball uniform {hull_n:,}", lambda: _ball(rng, hull_n), None),
+             (f"sphere (rounded) {small:,}", lambda: _sphere(rng, small), None),
+             (f"2-D square uniform {hull_n:,}", lambda: rng.random((hull_n, 2)), None)]
+    print("\nverify.check_hull (scipy.spatial.ConvexHull input); goal: cube ratio <= 1 "
+          "(warm = best of the repeats after the first call)")
+    print(f"{'input':<28} {'facets':>7} {'build s':>8} {'first s':>8} {'warm s':>7} "
+          f"{'ratio':>6} {'peak MB':>8} {'valid':>6}")
+    for name, make, goal in cases:
+        P = make()
+        tb, h = _best(lambda: sp.ConvexHull(P), repeat)
+        t0 = time.perf_counter()
+        verify.check_hull(h)
+        first = time.perf_counter() - t0
+        tv, r = _best(lambda: verify.check_hull(h), repeat)
+        peak, _ = _peak(lambda: verify.check_hull(h))
+        print(f"{name:<28} {len(h.simplices):>7} {tb:>8.3f} {first:>8.3f} {tv:>7.3f} "
+              f"{tv / tb:>6.2f} {peak:>8.0f} {str(r.ok):>6}")
+        if goal is not None and hull_n == 1_000_000 and tv > goal * tb:
+            status = 1
+        del h, P
     return status
 
 
