@@ -336,7 +336,7 @@ def test_grid_cells_are_inside_and_cover_a_ball():
     Q = np.vstack([P, P[V] * 1.001])
     idx = np.concatenate([np.flatnonzero(np.bincount(F.ravel(), minlength=len(P)) == 0),
                           np.arange(len(P), len(Q))])
-    inside = _grid_level(Q, idx, loc, 16)
+    inside = _grid_level(Q[idx].T.copy(), loc, 16)
     assert inside is not None and inside.mean() > 0.5
     claimed = idx[inside]
     assert claimed.max() < len(P)                      # no pushed-out point claimed

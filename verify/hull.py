@@ -777,36 +777,47 @@ def _inner_boxes(P, V, loc, most=12):
     return [(ends[[0, 1, 2], 0, b], ends[[0, 1, 2], 1, b]) for b in best]
 
 
-def _in_box_all(P, box, chunk=1 << 16):
-    """Which rows of ``P`` lie in the closed box (exact comparisons), in cache-sized chunks."""
+def _in_box(T, box):
+    """Which columns of ``T`` ((3, k) coordinates) lie in the closed box (exact comparisons)."""
     blo, bhi = box
-    out = np.empty(P.shape[0], dtype=bool)
-    for s in range(0, P.shape[0], chunk):
-        T = P[s:s + chunk].T.copy()
-        m = out[s:s + chunk]
-        np.greater_equal(T[0], blo[0], out=m)
-        for j in range(3):
-            m &= T[j] >= blo[j]
-            m &= T[j] <= bhi[j]
-    return out
+    m = T[0] >= blo[0]
+    m &= T[0] <= bhi[0]
+    for j in (1, 2):
+        m &= T[j] >= blo[j]
+        m &= T[j] <= bhi[j]
+    return m
 
 
-def _in_box(P, idx, box):
-    blo, bhi = box
-    X = P[idx]
-    inside = np.ones(idx.size, dtype=bool)
-    for j in range(3):
-        col = X[:, j]
-        inside &= (col >= blo[j]) & (col <= bhi[j])
-    return inside
+def _outside_boxes(P, q, boxes, chunk=1 << 15):
+    """Positions in ``q`` of the points in none of ``boxes``, with their coordinates as a
+    contiguous (3, k) array; the points go through in cache-sized chunks."""
+    pos, cols = [], []
+    for s in range(0, q.size, chunk):
+        T = P[q[s:s + chunk]].T.copy()
+        at = np.arange(T.shape[1])
+        rest = boxes
+        if boxes:
+            covered = _in_box(T, boxes[0])
+            rest = boxes[1:]
+            if 4 * (covered.size - np.count_nonzero(covered)) < covered.size:
+                at = np.flatnonzero(~covered)     # few left: the other boxes test only those
+                T = T[:, at]
+                covered = np.zeros(at.size, dtype=bool)
+            for box in rest:
+                covered |= _in_box(T, box)
+            keep = np.flatnonzero(~covered)
+            at, T = at[keep], T[:, keep]
+        pos.append(at + s)
+        cols.append(T)
+    return np.concatenate(pos), np.concatenate(cols, axis=1)
 
 
-def _grid_level(P, idx, loc, cells):
-    """Which points ``P[idx]`` lie in a cell, proven inside the hull, of a grid of about
-    ``cells`` cubes per axis over their bounding box; None when the grid would need more
-    corner tests than it could save."""
-    X = P[idx]
-    lo, hi = X.min(axis=0), X.max(axis=0)
+def _grid_level(T, loc, cells):
+    """Which columns of ``T`` ((3, k) coordinates) lie in a cell, proven inside the hull,
+    of a grid of about ``cells`` cubes per axis over their bounding box; None when the
+    grid would need more corner tests than it could save."""
+    k = T.shape[1]
+    lo, hi = T.min(axis=1), T.max(axis=1)
     span = float((hi - lo).max())
     if not span > 0 or not np.isfinite(span):
         return None
@@ -819,15 +830,19 @@ def _grid_level(P, idx, loc, cells):
     k0 = np.floor(np.ldexp(lo, e))
     G = (np.floor(np.ldexp(hi, e)) - k0 + 1).astype(np.int64)
     ncell = int(np.prod(G))
-    if ncell > 8 * idx.size:
+    if ncell > 8 * k:
         return None
-    fid = np.zeros(idx.size)
+    fid = np.zeros(k)
+    f = np.empty(k)
     for j in range(3):
-        f = np.floor(np.ldexp(X[:, j], e))
+        np.ldexp(T[j], e, out=f)
+        np.floor(f, out=f)
         if e <= -2:
             # x * 2**e rounds to -0.0 only for tiny negative x (then the floor is -1)
-            f[(f == 0) & (X[:, j] < 0)] = -1
-        fid = fid * G[j] + (f - k0[j])
+            f[(f == 0) & (T[j] < 0)] = -1
+        f -= k0[j]
+        fid *= G[j]
+        fid += f
     cid = fid.astype(np.int64)
     occ = (np.bincount(cid, minlength=ncell) > 0).reshape(G)
     need = np.zeros(G + 1, dtype=bool)
@@ -836,7 +851,7 @@ def _grid_level(P, idx, loc, cells):
             for dz in (0, 1):
                 need[dx:dx + G[0], dy:dy + G[1], dz:dz + G[2]] |= occ
     nodes = np.argwhere(need)
-    if nodes.shape[0] > idx.size // 2:
+    if nodes.shape[0] > k // 2:
         return None
     with np.errstate(all="ignore"):
         NX = np.ldexp(k0 + nodes, -e)
@@ -864,28 +879,29 @@ def _locate_points(P, F, q, stats):
         return locate_in_convex(P, F, q)
     stats["coverage_method"] = "boxes and walks"
     loc = _Locator(P, F, o)
-    todo = np.arange(q.size)
     boxes = _inner_boxes(P, np.unique(F), loc)
-    for i, box in enumerate(boxes):
-        if todo.size == 0:
-            break
-        todo = todo[~(_in_box_all(P, box)[q] if i == 0 else _in_box(P, q[todo], box))]
+    todo, T = _outside_boxes(P, q, boxes)
     stats["inner_boxes"] = len(boxes)
     stats["points_in_inner_boxes"] = int(q.size - todo.size)
     if todo.size > 8 * F.shape[0]:
         loc.refine()
     before = todo.size
-    for cells in (16, 32, 64):
-        if todo.size < max(4096, q.size // 50):
-            break
-        inside = _grid_level(P, q[todo], loc, cells)
-        if inside is None:
-            break
-        todo = todo[~inside]
+    if todo.size >= max(4096, q.size // 50):
+        # One grid level: a cell side that balances corner walks (about cells**3 of them)
+        # against the points left in unproven cells (about 1 / cells of them), measured
+        # best near (points / 12) ** (1/3) cells per axis (the power-of-two side gives
+        # between half and all of the cells asked for); a coarser one if refused.
+        cells = int(np.clip(2 * np.cbrt(todo.size / 12), 16, 128))
+        for c in (cells, cells // 2):
+            inside = _grid_level(T, loc, c)
+            if inside is not None:
+                keep = ~inside
+                todo, T = todo[keep], T[:, keep]
+                break
     stats["points_in_grid_cells"] = int(before - todo.size)
     stats["points_walked"] = int(todo.size)
     if todo.size:
-        status, g = loc.locate(P[q[todo]])
+        status, g = loc.locate(np.ascontiguousarray(T.T))
         out = status == -1
         result[todo[out]] = g[out]
         todo = todo[status == 0]
