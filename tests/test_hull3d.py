@@ -313,7 +313,7 @@ def test_inner_boxes_are_inside(shape):
     P = _ball(rng, 3000) if shape == "ball" else rng.random((3000, 3))
     F = _outward_hull(P)
     loc = _Locator(P, F, _interior_point(P, F))
-    boxes = _inner_boxes(P, np.unique(F), loc)
+    boxes = _inner_boxes(P, np.unique(F), lambda X: loc.locate(X)[0] == 1)
     assert len(boxes) >= (3 if shape == "ball" else 1)
     corners = np.array([[b[x][0], b[y][1], b[z][2]] for b in boxes
                         for x in (0, 1) for y in (0, 1) for z in (0, 1)])
@@ -413,3 +413,82 @@ def test_affine_witness_beyond_the_first_chunk():
     assert affine_witness(P, chunk=1000) == [0, 1, 2500]
     P[2999, 2] = -1.0
     assert affine_witness(P, chunk=1000) == [0, 1, 2500, 2999] == affine_witness(P)
+
+
+def test_across_at_vertex_against_brute_force(hull3):
+    from verify.hull import _across_at_vertex
+
+    P, F = hull3
+    rows = [(f[k], f[(k + 1) % 3], f[(k + 2) % 3]) for f in F.tolist() for k in range(3)]
+    sv, sn, sa = (np.array(c) for c in zip(*rows))
+    x, y = _across_at_vertex(sv, sn, sa, len(P))
+    present = set(rows)
+    for (v, a, b), xi, yi in zip(rows, x.tolist(), y.tolist()):
+        # (v, x, a) and (v, b, y) are triangles of the surface, in that rotation
+        assert (v, xi, a) in present and (v, b, yi) in present and b != xi and a != yi
+    # an incidence with no triangle across gets -1
+    x, y = _across_at_vertex(np.array([0]), np.array([1]), np.array([2]), 3)
+    assert x.tolist() == y.tolist() == [-1]
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_2d_coverage_with_rectangles_matches_brute_force(seed):
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(seed)
+    D = rng.normal(size=(400, 2))
+    D /= np.linalg.norm(D, axis=1)[:, None]
+    P = np.unique(np.round(D * 64), axis=0)
+    cyc = ConvexHull(P).vertices
+    E = np.column_stack([cyc, np.roll(cyc, -1)])
+    inner = rng.random((600, 2)) * 100 - 50               # inside and outside
+    planted = []
+    for a, b in E[rng.choice(len(E), size=6, replace=False)]:
+        m = (P[a] + P[b]) / 2                              # exactly on the edge
+        planted.append(m)
+        for k in range(2):
+            for d in (np.inf, -np.inf):
+                x = m.copy()
+                x[k] = np.nextafter(x[k], d)
+                planted.append(x)
+    X = np.vstack([inner, planted])
+    Q = np.vstack([P, X])
+    n0 = len(P)
+    rest = np.setdiff1d(np.arange(len(Q)), cyc)           # every point but the vertices
+    Fq = lambda v: [Fraction(float(t)) for t in v]
+    edges = [(Fq(P[a]), Fq(P[b])) for a, b in E]
+
+    def side(a, b, x):   # the sign of (b - a) x (x - a), over Fractions
+        d = (b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0])
+        return (d > 0) - (d < 0)
+    assert side(*edges[0], Fq(Q[rest[0]])) == oracles.orient2d(*P[E[0, 0]], *P[E[0, 1]],
+                                                               *Q[rest[0]])
+    sides = np.array([[side(a, b, Fq(Q[i])) for a, b in edges] for i in rest])
+    outside = set(rest[(sides < 0).any(axis=1)].tolist())
+    on = int(np.count_nonzero(~(sides < 0).any(axis=1) & (sides == 0).any(axis=1)))
+    assert outside and min(outside) >= n0
+    r = verify.check_hull(Q, E, failure_cap=10**6)
+    assert {f.indices["points"][0] for f in r.failures_of("coverage")} == outside
+    for f in r.failures_of("coverage"):
+        i, a, b = f.indices["points"]
+        assert oracles.orient2d(*P[a], *P[b], *Q[i]) == -1
+    keep = np.array(sorted(set(range(len(Q))) - outside))
+    r = verify.check_hull(Q[keep], E)
+    # the count of points on the boundary is exact
+    assert r.ok and r.stats["points_on_hull_surface"] == on >= 6
+    assert r.stats["points_in_inner_boxes"] > 0
+
+
+def test_2d_rectangle_corners_on_the_boundary_are_not_used():
+    # A diamond |x| + |y| <= 1: the rectangle with corners (+-0.5, +-0.5) touches its
+    # edges, so it must not stand in for "strictly inside" (points on the hull's boundary
+    # are counted).
+    rng = np.random.default_rng(13)
+    V = np.array([[1.0, 0], [0, 1], [-1, 0], [0, -1]])
+    X = rng.random((500, 2)) * 0.8 - 0.4
+    X = X[np.abs(X).sum(axis=1) < 0.9]
+    Q = np.vstack([V, X, [[0.5, 0.5], [-0.5, 0.5], [0.65, 0.35]]])
+    E = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+    r = verify.check_hull(Q, E)
+    assert r.ok and r.stats["points_on_hull_surface"] == 3
+    assert r.stats["points_in_inner_boxes"] > 0

@@ -98,6 +98,19 @@ _OUTSIDE = {1: "p lies strictly on the inner side of the plane of triangle a, b,
             0: "p lies in the plane of triangle a, b, c"}
 
 
+def _across_at_vertex(sv, snext, safter, n):
+    """For each incidence (v, a, b) (triangle (v, a, b) counterclockwise, as rows of
+    ``sv``, ``snext``, ``safter``): x, the far vertex of the triangle (v, x, a) across
+    edge (v, a), and y, that of the triangle (v, b, y) across edge (v, b); -1 where no
+    such triangle exists."""
+    def across(keys, want, vals):
+        o = np.argsort(keys, kind="stable")
+        at = np.minimum(np.searchsorted(keys[o], want), keys.size - 1)
+        return np.where(keys[o][at] == want, vals[o][at], -1)
+    base = sv.astype(np.int64) * n
+    return across(base + safter, base + snext, snext), across(base + snext, base + safter, safter)
+
+
 def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
     """Record under ``check`` every way the outward triangles ``B`` fail to bound a convex polytope.
 
@@ -193,6 +206,10 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
     cum = np.concatenate([[0], np.cumsum(per)])
     total = int(cum[-1])
     stats[f"{what}_vertex_support_tests"] = total
+    # The far vertices of the triangles across a triangle's edges at v were tested against
+    # its plane by the edge test (orient3d(u, w, a1, a2) and orient3d(w, u, a2, a1) are
+    # equal, an even permutation), so they are left out here.
+    skip_x, skip_y = _across_at_vertex(sv, snext, safter, n)
     lo = 0
     while lo < K * 3 and sink.count(check) == before:
         hi = int(np.searchsorted(cum, cum[lo] + _PAIR_CHUNK, side="right")) - 1
@@ -201,12 +218,14 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
         reps = per[lo:hi]
         fi = np.repeat(sf[lo:hi], reps)
         vi = np.repeat(sv[lo:hi], reps)
+        ii = np.repeat(np.arange(lo, hi), reps)
         offs = np.arange(int(reps.sum())) - np.repeat(cum[lo:hi] - cum[lo], reps)
         wi = snext[starts[vi] + offs]
         # A neighbour that is a vertex of the triangle is exactly on its plane (sign 0,
         # always passes): left out, since a zero sign costs the exact stage.
         Bf = B[fi]
-        keep = np.flatnonzero((wi != Bf[:, 0]) & (wi != Bf[:, 1]) & (wi != Bf[:, 2]))
+        keep = np.flatnonzero((wi != Bf[:, 0]) & (wi != Bf[:, 1]) & (wi != Bf[:, 2])
+                              & (wi != skip_x[ii]) & (wi != skip_y[ii]))
         fi, vi, wi, Bf = fi[keep], vi[keep], wi[keep], Bf[keep]
         sgn = _o3(P, Bf[:, 0], Bf[:, 1], Bf[:, 2], wi)
         bad = np.flatnonzero(sgn < 0)
@@ -531,9 +550,8 @@ def _hull_points(P, state, sink, stats):
     stats["hull_vertices"] = int(np.count_nonzero(is_vertex))
     if F.shape[1] == 2:
         from .certificates import orient2d_certificate
-        from .checker import hull_position
 
-        status, ef, et = hull_position(P, state["cycle"], q) if q.size else (np.zeros(0),) * 3
+        status, ef, et = _polygon_points(P, state["cycle"], q, stats)
         stats["points_on_hull_surface"] = int(np.count_nonzero((status == 0) | (status == 1)))
         out = np.flatnonzero(status == -1)
         sink.many("coverage", out, lambda i: (
@@ -551,6 +569,32 @@ def _hull_points(P, state, sink, stats):
          "facets": [int(outside_face[i])]},
         _cert(P, [int(v) for v in F[outside_face[i]]] + [int(q[i])], ("a", "b", "c", "p"),
               _OUTSIDE)))
+
+
+def _polygon_points(P, cycle, q, stats):
+    """2-D coverage: ``hull_position``'s answers for the points ``q``, except that points
+    in a few rectangles whose corners are proven strictly inside the polygon are strictly
+    inside by coordinate comparisons alone (status 2) and skip the two orient2d signs."""
+    from .checker import hull_position
+
+    status = np.full(q.size, 2, dtype=np.int64)
+    ef, et = np.full(q.size, -1, dtype=np.int64), np.full(q.size, -1, dtype=np.int64)
+    if q.size == 0:
+        return status, ef, et
+    C = P[cycle]
+    local = np.arange(cycle.size)
+
+    def prove(X):
+        # strictly inside, so the rectangle's points are too (not on the boundary)
+        at = np.arange(C.shape[0], C.shape[0] + len(X))
+        return hull_position(np.vstack([C, X]), local, at)[0] == 2
+
+    boxes = _inner_boxes(P, cycle, prove) if q.size > 64 else []
+    todo, _ = _outside_boxes(P, q, boxes)
+    stats["points_in_inner_boxes"] = int(q.size - todo.size)
+    if todo.size:
+        status[todo], ef[todo], et[todo] = hull_position(P, cycle, q[todo])
+    return status, ef, et
 
 
 # --------------------------------------------------------------------------- coverage (3-D)
@@ -742,13 +786,15 @@ class _Locator:
 _BOX_FRACTIONS = (0.999, 0.995, 0.98, 0.95, 0.9, 0.8, 0.65, 0.5, 0.35)
 
 
-def _inner_boxes(P, V, loc, most=12):
-    """Boxes proven inside the hull, largest first, as (lo, hi) pairs.
+def _inner_boxes(P, V, prove, most=12):
+    """Boxes proven inside the hull, largest first, as (lo, hi) pairs (2-D or 3-D).
 
     Candidates: the vertices' bounding box shrunk towards its centre by a fraction per
-    axis (every combination of :data:`_BOX_FRACTIONS`); a box is proven when its 8
-    corners (doubles) are proven inside.  Only boxes contained in no other proven box
-    are kept (a union of boxes: a cross of slabs covers more of a ball than one cube)."""
+    axis (every combination of :data:`_BOX_FRACTIONS`); a box is proven when all its
+    corners (doubles) are: ``prove(corners)`` says which are (inside, exactly).  Only
+    boxes contained in no other proven box are kept (a union of boxes: a cross of slabs
+    covers more of a ball than one cube)."""
+    dim = P.shape[1]
     lo, hi = P[V].min(axis=0), P[V].max(axis=0)
     fr = np.array(_BOX_FRACTIONS)
     k = fr.size
@@ -757,32 +803,34 @@ def _inner_boxes(P, V, loc, most=12):
         # ends[j, side, i]: coordinate j of the low (side 0) or high side of fraction i
         ends = np.stack([mid[:, None] - half[:, None] * fr, mid[:, None] + half[:, None] * fr],
                         axis=1)
-    gx, gy, gz = np.meshgrid(ends[0].ravel(), ends[1].ravel(), ends[2].ravel(), indexing="ij")
-    corners = np.column_stack([gx.ravel(), gy.ravel(), gz.ravel()])
+    grids = np.meshgrid(*(ends[j].ravel() for j in range(dim)), indexing="ij")
+    corners = np.column_stack([g.ravel() for g in grids])
     ok = np.zeros(corners.shape[0], dtype=bool)
     rows = np.flatnonzero(np.isfinite(corners).all(axis=1))
     if rows.size:
-        ok[rows] = loc.locate(corners[rows])[0] == 1
-    ok = ok.reshape(2, k, 2, k, 2, k).all(axis=(0, 2, 4))
+        ok[rows] = prove(corners[rows])
+    ok = ok.reshape((2, k) * dim).all(axis=tuple(range(0, 2 * dim, 2)))
     cum = ok.copy()
-    for ax in range(3):
+    for ax in range(dim):
         cum = np.logical_or.accumulate(cum, axis=ax)
     dominated = np.zeros_like(ok)
-    dominated[1:] |= cum[:-1]
-    dominated[:, 1:] |= cum[:, :-1]
-    dominated[:, :, 1:] |= cum[:, :, :-1]
+    for ax in range(dim):
+        lead = (slice(None),) * ax
+        dominated[lead + (slice(1, None),)] |= cum[lead + (slice(None, -1),)]
     best = np.argwhere(ok & ~dominated)
-    volume = fr[best[:, 0]] * fr[best[:, 1]] * fr[best[:, 2]]
+    volume = np.prod(fr[best], axis=1)
     best = best[np.argsort(-volume, kind="stable")][:most]
-    return [(ends[[0, 1, 2], 0, b], ends[[0, 1, 2], 1, b]) for b in best]
+    axes = list(range(dim))
+    return [(ends[axes, 0, b], ends[axes, 1, b]) for b in best]
 
 
 def _in_box(T, box):
-    """Which columns of ``T`` ((3, k) coordinates) lie in the closed box (exact comparisons)."""
+    """Which columns of ``T`` ((dim, k) coordinates) lie in the closed box (exact
+    comparisons)."""
     blo, bhi = box
     m = T[0] >= blo[0]
     m &= T[0] <= bhi[0]
-    for j in (1, 2):
+    for j in range(1, T.shape[0]):
         m &= T[j] >= blo[j]
         m &= T[j] <= bhi[j]
     return m
@@ -879,7 +927,7 @@ def _locate_points(P, F, q, stats):
         return locate_in_convex(P, F, q)
     stats["coverage_method"] = "boxes and walks"
     loc = _Locator(P, F, o)
-    boxes = _inner_boxes(P, np.unique(F), loc)
+    boxes = _inner_boxes(P, np.unique(F), lambda X: loc.locate(X)[0] == 1)
     todo, T = _outside_boxes(P, q, boxes)
     stats["inner_boxes"] = len(boxes)
     stats["points_in_inner_boxes"] = int(q.size - todo.size)
