@@ -415,20 +415,25 @@ def test_affine_witness_beyond_the_first_chunk():
     assert affine_witness(P, chunk=1000) == [0, 1, 2500, 2999] == affine_witness(P)
 
 
-def test_across_at_vertex_against_brute_force(hull3):
-    from verify.hull import _across_at_vertex
+def test_apex_across_against_brute_force(hull3):
+    from verify._simplices import match_faces
+    from verify.hull import _apex_across
 
     P, F = hull3
-    rows = [(f[k], f[(k + 1) % 3], f[(k + 2) % 3]) for f in F.tolist() for k in range(3)]
-    sv, sn, sa = (np.array(c) for c in zip(*rows))
-    x, y = _across_at_vertex(sv, sn, sa, len(P))
-    present = set(rows)
-    for (v, a, b), xi, yi in zip(rows, x.tolist(), y.tolist()):
-        # (v, x, a) and (v, b, y) are triangles of the surface, in that rotation
-        assert (v, xi, a) in present and (v, b, yi) in present and b != xi and a != yi
-    # an incidence with no triangle across gets -1
-    x, y = _across_at_vertex(np.array([0]), np.array([1]), np.array([2]), 3)
-    assert x.tolist() == y.tolist() == [-1]
+    AX = _apex_across(match_faces(F, len(P)), len(F))
+    tris = [tuple(f) for f in F.tolist()]
+    for t, f in enumerate(tris):
+        for i in range(3):
+            edge = {f[(i + 1) % 3], f[(i + 2) % 3]}
+            other = [g for u, g in enumerate(tris) if u != t and edge <= set(g)]
+            assert len(other) == 1 and AX[t, i] == (set(other[0]) - edge).pop()
+    # the support test runs d - 4 tests per triangle at a vertex of degree d >= 4 (its
+    # own two vertices and the two far vertices across its edges at v are decided)
+    deg = np.bincount(F.ravel())
+    r = verify.check_hull(P, F)
+    assert r.stats["hull_vertex_support_tests_run"] == int(np.sum(deg * np.maximum(deg - 4, 0)))
+    # an edge on one triangle only: -1
+    assert _apex_across(match_faces(np.array([[0, 1, 2]]), 3), 1).tolist() == [[-1, -1, -1]]
 
 
 @pytest.mark.parametrize("seed", [11, 12])

@@ -98,17 +98,14 @@ _OUTSIDE = {1: "p lies strictly on the inner side of the plane of triangle a, b,
             0: "p lies in the plane of triangle a, b, c"}
 
 
-def _across_at_vertex(sv, snext, safter, n):
-    """For each incidence (v, a, b) (triangle (v, a, b) counterclockwise, as rows of
-    ``sv``, ``snext``, ``safter``): x, the far vertex of the triangle (v, x, a) across
-    edge (v, a), and y, that of the triangle (v, b, y) across edge (v, b); -1 where no
-    such triangle exists."""
-    def across(keys, want, vals):
-        o = np.argsort(keys, kind="stable")
-        at = np.minimum(np.searchsorted(keys[o], want), keys.size - 1)
-        return np.where(keys[o][at] == want, vals[o][at], -1)
-    base = sv.astype(np.int64) * n
-    return across(base + safter, base + snext, snext), across(base + snext, base + safter, safter)
+def _apex_across(em, K):
+    """(K, 3): for each triangle t and position i, the far vertex of the other triangle on
+    the edge opposite vertex i of t (face record i * K + t of ``em``), -1 where none."""
+    AX = np.full(3 * K, -1, dtype=np.int64)
+    r1, r2 = em.pair_first, em.pair_second
+    AX[r1] = em.opposite(r2)
+    AX[r2] = em.opposite(r1)
+    return AX.reshape(3, K).T
 
 
 def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
@@ -209,8 +206,10 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
     # The far vertices of the triangles across a triangle's edges at v were tested against
     # its plane by the edge test (orient3d(u, w, a1, a2) and orient3d(w, u, a2, a1) are
     # equal, an even permutation), so they are left out here.
-    skip_x, skip_y = _across_at_vertex(sv, snext, safter, n)
-    lo = 0
+    AX = _apex_across(em, K)
+    tk = order // 3, order % 3                 # triangle and position of each incidence
+    skip_x, skip_y = AX[tk[0], (tk[1] + 2) % 3], AX[tk[0], (tk[1] + 1) % 3]
+    lo = run = 0
     while lo < K * 3 and sink.count(check) == before:
         hi = int(np.searchsorted(cum, cum[lo] + _PAIR_CHUNK, side="right")) - 1
         hi = max(hi, lo + 1)
@@ -227,6 +226,7 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
         keep = np.flatnonzero((wi != Bf[:, 0]) & (wi != Bf[:, 1]) & (wi != Bf[:, 2])
                               & (wi != skip_x[ii]) & (wi != skip_y[ii]))
         fi, vi, wi, Bf = fi[keep], vi[keep], wi[keep], Bf[keep]
+        run += keep.size
         sgn = _o3(P, Bf[:, 0], Bf[:, 1], Bf[:, 2], wi)
         bad = np.flatnonzero(sgn < 0)
         sink.many(check, bad, lambda j: (
@@ -235,6 +235,7 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
             {"points": face(fi[j]) + [int(wi[j])]},
             _cert(P, face(fi[j]) + [int(wi[j])], ("a", "b", "c", "p"), _OUTSIDE)))
         lo = hi
+    stats[f"{what}_vertex_support_tests_run"] = int(run)
     if sink.count(check) > before:
         return False
     # Winding: how often the ring of v passes the direction of w*, the far end of v's
@@ -442,7 +443,7 @@ def _reference_signs(P, F):
         return list(idx[np.unique(extreme)]) + list(idx[witness])
 
     todo = np.arange(m)
-    for idx in (np.unique(F), np.arange(P.shape[0])):
+    for idx in (_vertices(F), np.arange(P.shape[0])):
         for q in candidates(idx):
             if todo.size == 0:
                 return out
@@ -456,11 +457,17 @@ def _reference_signs(P, F):
 def _orient_facets(P, F, orientation, sink, state):
     dim = F.shape[1]
     if dim == 3:
+        # collinear in 3-D iff collinear in every coordinate projection; a projection is
+        # only tried on the facets not yet known to be non-degenerate
+        A, B, C = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
         degenerate = np.ones(F.shape[0], dtype=bool)
         for pair in ((0, 1), (1, 2), (0, 2)):
-            degenerate &= predicates.orient2d_signs(P[F[:, 0]][:, list(pair)],
-                                                    P[F[:, 1]][:, list(pair)],
-                                                    P[F[:, 2]][:, list(pair)]) == 0
+            rows = np.flatnonzero(degenerate)
+            if rows.size == 0:
+                break
+            cols = list(pair)
+            degenerate[rows] = predicates.orient2d_signs(A[rows][:, cols], B[rows][:, cols],
+                                                         C[rows][:, cols]) == 0
         sink.many("orientation", np.flatnonzero(degenerate), lambda t: (
             f"facet {t} {tuple(int(v) for v in F[t])} is degenerate: its vertices are collinear",
             {"facets": [int(t)], "points": [int(v) for v in F[t]]}, {"facet": [int(v) for v in F[t]]}))
@@ -621,7 +628,7 @@ def _interior_point(P, F):
     """A double strictly inside every (outward) facet of ``F``, exactly checked, or None."""
     from .check3d import affine_witness
 
-    V = np.unique(F)
+    V = _vertices(F)
     Q = P[V]
     w = affine_witness(Q)
     cands = []
@@ -636,6 +643,11 @@ def _interior_point(P, F):
                 (predicates.orient3d_signs(A, B, C, np.broadcast_to(o, A.shape)) > 0).all():
             return o
     return None
+
+
+def _vertices(F):
+    """The sorted distinct vertex indices of ``F`` (a bincount: cheaper than np.unique)."""
+    return np.flatnonzero(np.bincount(F.ravel()))
 
 
 def _neighbours(F):
@@ -659,7 +671,7 @@ class _Locator:
         with np.errstate(all="ignore"):
             # The float guess of the facet where the ray from o through x leaves: the one
             # maximizing n.(x - o) / n.(a - o); a power-of-two scale keeps it finite.
-            _, e = np.frexp(np.abs(P[np.unique(F)] - o).max())
+            _, e = np.frexp(np.abs(P[_vertices(F)] - o).max())
             self.e = int(e)
             A, B, C = (np.ldexp(P[F[:, j]] - o, -self.e) for j in range(3))
             nrm = np.cross(B - A, C - A)
@@ -927,7 +939,7 @@ def _locate_points(P, F, q, stats):
         return locate_in_convex(P, F, q)
     stats["coverage_method"] = "boxes and walks"
     loc = _Locator(P, F, o)
-    boxes = _inner_boxes(P, np.unique(F), lambda X: loc.locate(X)[0] == 1)
+    boxes = _inner_boxes(P, _vertices(F), lambda X: loc.locate(X)[0] == 1)
     todo, T = _outside_boxes(P, q, boxes)
     stats["inner_boxes"] = len(boxes)
     stats["points_in_inner_boxes"] = int(q.size - todo.size)
