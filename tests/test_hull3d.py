@@ -497,3 +497,25 @@ def test_2d_rectangle_corners_on_the_boundary_are_not_used():
     r = verify.check_hull(Q, E)
     assert r.ok and r.stats["points_on_hull_surface"] == 3
     assert r.stats["points_in_inner_boxes"] > 0
+
+
+@pytest.mark.parametrize("scale", [2.0 ** 1000, 2.0 ** -1060, -1.0])
+def test_coverage_is_invariant_under_exact_scaling(scale):
+    # Integer points below 2**13 stay exact when scaled by a power of two, even into the
+    # subnormal range (2**-1060): every sign, hence every answer, is the same.  A negative
+    # scale (a point reflection) keeps the signs too when the facets are reversed.
+    rng = np.random.default_rng(14)
+    P = np.unique(np.round(_ball(rng, 20000, 4000.0)), axis=0)
+    F = _outward_hull(P)
+    out = np.array([[4100.0, 0, 0], [0, 0, -4500.0]])
+    Q = np.vstack([P, out])
+    base = verify.check_hull(Q, F, failure_cap=100)
+    G = F if scale > 0 else F[:, ::-1]
+    r = verify.check_hull(Q * scale, G, failure_cap=100)
+    assert base.failed_checks == r.failed_checks == ["coverage"]
+    key = lambda rep: sorted((f.indices["points"][-1], f.indices["facets"][0])
+                             for f in rep.failures_of("coverage"))
+    assert [p for p, _ in key(r)] == [p for p, _ in key(base)] == [len(P), len(P) + 1]
+    assert r.stats["coverage_method"] == "boxes and walks"
+    assert min(base.stats[k] for k in ("points_in_inner_boxes", "points_in_grid_cells",
+                                       "points_walked")) > 0
