@@ -883,10 +883,11 @@ def _grid_level(T, loc, cells):
         return None
     # Cell side 2**-e, a power of two, so that floor(x * 2**e) is an exact cell index and
     # cell corners k * 2**-e are exact doubles; capped so that cell indices stay below
-    # 2**51 (their float arithmetic then is exact integer arithmetic).
+    # 2**51 (their float arithmetic then is exact integer arithmetic) and the side is at
+    # least 2**-1074 (so every corner, an integer below 2**53 times it, is a double).
     e = -int(np.frexp(span / cells)[1])
     big = int(np.frexp(np.abs(np.concatenate([lo, hi])).max())[1])
-    e = min(e, 51 - big)
+    e = min(e, 51 - big, 1074)
     k0 = np.floor(np.ldexp(lo, e))
     G = (np.floor(np.ldexp(hi, e)) - k0 + 1).astype(np.int64)
     ncell = int(np.prod(G))
@@ -939,7 +940,9 @@ def _locate_points(P, F, q, stats):
         return locate_in_convex(P, F, q)
     stats["coverage_method"] = "boxes and walks"
     loc = _Locator(P, F, o)
-    boxes = _inner_boxes(P, _vertices(F), lambda X: loc.locate(X)[0] == 1)
+    # the boxes' corner walks pay off only for more points than corners
+    boxes = _inner_boxes(P, _vertices(F), lambda X: loc.locate(X)[0] == 1) \
+        if q.size > 4 * len(_BOX_FRACTIONS) ** 3 else []
     todo, T = _outside_boxes(P, q, boxes)
     stats["inner_boxes"] = len(boxes)
     stats["points_in_inner_boxes"] = int(q.size - todo.size)
