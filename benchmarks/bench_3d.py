@@ -156,7 +156,7 @@ def _hull_section(rng, hull_n, repeat):
         t0 = time.perf_counter()
         verify.check_hull(h)
         first = time.perf_counter() - t0
-        tv, r = _best(lambda: verify.check_hull(h), repeat)
+        tv, r = _best(lambda: verify.check_hull(h), max(repeat, 3))   # cheap: best of 3 at least
         peak, _ = _peak(lambda: verify.check_hull(h))
         print(f"{name:<28} {len(h.simplices):>7} {tb:>8.3f} {first:>8.3f} {tv:>7.3f} "
               f"{tv / tb:>6.2f} {peak:>8.0f} {str(r.ok):>6}")
