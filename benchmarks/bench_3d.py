@@ -147,16 +147,22 @@ def _hull_section(rng, hull_n, repeat):
              (f"sphere (rounded) {small:,}", lambda: _sphere(rng, small), None),
              (f"2-D square uniform {hull_n:,}", lambda: rng.random((hull_n, 2)), None)]
     print("\nverify.check_hull (scipy.spatial.ConvexHull input); goal: cube ratio <= 1 "
-          "(warm = best of the repeats after the first call)")
+          "(build and warm check: best of alternating repeats, at least 3; first: the first call)")
     print(f"{'input':<28} {'facets':>7} {'build s':>8} {'first s':>8} {'warm s':>7} "
           f"{'ratio':>6} {'peak MB':>8} {'valid':>6}")
     for name, make, goal in cases:
         P = make()
-        tb, h = _best(lambda: sp.ConvexHull(P), repeat)
+        h = sp.ConvexHull(P)
         t0 = time.perf_counter()
         verify.check_hull(h)
         first = time.perf_counter() - t0
-        tv, r = _best(lambda: verify.check_hull(h), max(repeat, 3))   # cheap: best of 3 at least
+        # build and check alternate, best of each: both see the same load on a shared machine
+        tb = tv = float("inf")
+        for _ in range(max(repeat, 3)):
+            t, h = _best(lambda: sp.ConvexHull(P), 1)
+            tb = min(tb, t)
+            t, r = _best(lambda: verify.check_hull(h), 1)
+            tv = min(tv, t)
         peak, _ = _peak(lambda: verify.check_hull(h))
         print(f"{name:<28} {len(h.simplices):>7} {tb:>8.3f} {first:>8.3f} {tv:>7.3f} "
               f"{tv / tb:>6.2f} {peak:>8.0f} {str(r.ok):>6}")
