@@ -519,3 +519,24 @@ def test_coverage_is_invariant_under_exact_scaling(scale):
     assert r.stats["coverage_method"] == "boxes and walks"
     assert min(base.stats[k] for k in ("points_in_inner_boxes", "points_in_grid_cells",
                                        "points_walked")) > 0
+
+
+def test_more_hull_vertices_than_queries():
+    # 3500 points on the unit sphere (all hull vertices) and 3000 queries: the queries are
+    # gathered (the sparse path) and still go through the inner boxes
+    rng = np.random.default_rng(15)
+    S = rng.normal(size=(3500, 3))
+    S /= np.linalg.norm(S, axis=1)[:, None]
+    F = _outward_hull(S)
+    inner = _ball(rng, 2990, 0.9)
+    outer = _ball(rng, 10, 1.0)
+    outer *= (1.1 / np.linalg.norm(outer, axis=1))[:, None]       # beyond the sphere
+    Q = np.vstack([S, inner, outer])
+    r = verify.check_hull(Q, F, failure_cap=100)
+    assert sorted(f.indices["points"][-1] for f in r.failures_of("coverage")) == \
+        list(range(len(Q) - 10, len(Q)))
+    assert r.stats["points_in_inner_boxes"] > 0
+    assert (_exact_signs(S, F, inner[::30]) > 0).all()
+    for f in r.failures_of("coverage"):
+        i, t = f.indices["points"][-1], f.indices["facets"][0]
+        assert _exact_signs(S, F[t:t + 1], Q[i:i + 1])[0, 0] == -1

@@ -668,6 +668,7 @@ class _Locator:
     def __init__(self, P, F, o):
         self.P, self.F, self.o = P, F, o
         self.nbr = _neighbours(F)
+        self.corners = [P[F[:, j]] for j in range(3)]   # per-facet vertex coordinates
         with np.errstate(all="ignore"):
             # The float guess of the facet where the ray from o through x leaves: the one
             # maximizing n.(x - o) / n.(a - o); a power-of-two scale keeps it finite.
@@ -756,7 +757,7 @@ class _Locator:
         hull (in the closed tetrahedron (o, facet)); -1: strictly outside ``facet``'s
         plane; 0: not placed within ``steps`` steps of the walk (no claim).  With
         ``cone_only`` the plane test is left out (status 1 for every placed point)."""
-        P, F, nbr = self.P, self.F, self.nbr
+        nbr = self.nbr
         k = X.shape[0]
         g = self.start(X)
         status = np.zeros(k, dtype=np.int8)
@@ -766,7 +767,7 @@ class _Locator:
             if active.size == 0:
                 break
             ga, x = g[active], X[active]
-            a, b, c = P[F[ga, 0]], P[F[ga, 1]], P[F[ga, 2]]
+            a, b, c = (cj[ga] for cj in self.corners)
             na = active.size
             O = np.broadcast_to(self.o, (3 * na, 3))
             # orient3d(o, a, b, x) > 0: x is strictly beyond the plane through o and edge
@@ -790,7 +791,7 @@ class _Locator:
             status[done] = 1
         elif done.size:
             gd = g[done]
-            side = predicates.orient3d_signs(P[F[gd, 0]], P[F[gd, 1]], P[F[gd, 2]], X[done])
+            side = predicates.orient3d_signs(*(cj[gd] for cj in self.corners), X[done])
             status[done] = np.where(side >= 0, 1, -1)
         return status, g
 
@@ -849,27 +850,43 @@ def _in_box(T, box):
 
 
 def _outside_boxes(P, q, boxes, chunk=1 << 15):
-    """Positions in ``q`` of the points in none of ``boxes``, with their coordinates as a
-    contiguous (3, k) array; the points go through in cache-sized chunks."""
+    """Positions in ``q`` (sorted point indices) of the points in none of ``boxes``, with
+    their coordinates as a contiguous (dim, k) array; the points go through in cache-sized
+    chunks (of all rows, without a gather, when ``q`` holds most of them)."""
+    n = P.shape[0]
+    dense = 2 * q.size > n
+    if dense:
+        wanted = np.zeros(n, dtype=bool)
+        wanted[q] = True
     pos, cols = [], []
-    for s in range(0, q.size, chunk):
-        T = P[q[s:s + chunk]].T.copy()
-        at = np.arange(T.shape[1])
-        rest = boxes
+    for s in range(0, n if dense else q.size, chunk):
+        if dense:
+            T = P[s:s + chunk].T.copy()
+            at = np.flatnonzero(wanted[s:s + chunk]) if not boxes else None
+        else:
+            T = P[q[s:s + chunk]].T.copy()
+            at = np.arange(T.shape[1])
         if boxes:
             covered = _in_box(T, boxes[0])
-            rest = boxes[1:]
+            if dense:
+                covered |= ~wanted[s:s + chunk]
+            at = np.arange(T.shape[1])
             if 4 * (covered.size - np.count_nonzero(covered)) < covered.size:
                 at = np.flatnonzero(~covered)     # few left: the other boxes test only those
                 T = T[:, at]
                 covered = np.zeros(at.size, dtype=bool)
-            for box in rest:
+            for box in boxes[1:]:
                 covered |= _in_box(T, box)
             keep = np.flatnonzero(~covered)
             at, T = at[keep], T[:, keep]
+        elif dense:
+            T = T[:, at]
         pos.append(at + s)
         cols.append(T)
-    return np.concatenate(pos), np.concatenate(cols, axis=1)
+    pos = np.concatenate(pos)
+    if dense:
+        pos = np.searchsorted(q, pos)           # point indices -> positions in q
+    return pos, np.concatenate(cols, axis=1)
 
 
 def _grid_level(T, loc, cells):
