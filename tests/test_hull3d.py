@@ -540,3 +540,55 @@ def test_more_hull_vertices_than_queries():
     for f in r.failures_of("coverage"):
         i, t = f.indices["points"][-1], f.indices["facets"][0]
         assert _exact_signs(S, F[t:t + 1], Q[i:i + 1])[0, 0] == -1
+
+
+def _families(rng):
+    g = np.mgrid[0:16, 0:16, 0:16].reshape(3, -1).T.astype(float)
+    c, s = np.cos(0.3), np.sin(0.3)
+    rot = g @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]).T
+    S = rng.normal(size=(500, 3))
+    S /= np.linalg.norm(S, axis=1)[:, None]
+    near = _ball(rng, 2000)
+    near /= np.linalg.norm(near, axis=1)[:, None]
+    near *= 1 - rng.random((2000, 1)) * 2.0 ** -9             # within 2^-9 of the sphere
+    slab = rng.random((4000, 3)) * [1, 1, 2.0 ** -30]
+    U = rng.random((4000, 3))
+    return {"lattice": g, "rotated lattice": rot, "near sphere": np.vstack([S, near]),
+            "slab": slab, "huge": U * 2.0 ** 60 + 2.0 ** 61, "tiny": U * 2.0 ** -1000}
+
+
+@pytest.mark.parametrize("family", ["lattice", "rotated lattice", "near sphere", "slab", "huge",
+                                    "tiny"])
+def test_coverage_of_qhull_outputs_matches_brute_force(family):
+    # Whatever Qhull returns, once its surface passes, the coverage failures are exactly
+    # the points strictly outside some facet (every point against every facet)
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(16)
+    P = _families(rng)[family]
+    h = ConvexHull(P)
+    r = verify.check_hull(h, failure_cap=10**6)
+    assert "hull" in r.passed          # (mixed-scale input can make Qhull's surface invalid)
+    from verify.checker import _Sink
+    from verify.hull import _orient_facets
+
+    state = {}
+    _orient_facets(P, h.simplices.astype(np.int64), "any", _Sink(5), state)
+    F = state["F"]
+    V = np.unique(F)
+    # plant: copies of hull vertices pushed out a little, and facet centroids pulled in a
+    # little, from the centre (rounded: the oracle decides which side each lands on)
+    c = P[V].mean(axis=0)
+    pick = rng.choice(V, size=20)
+    out = P[pick] + (P[pick] - c) * 2.0 ** -30
+    cen = P[F[:20]].mean(axis=1)
+    inn = cen - (cen - c) * 2.0 ** -30
+    Q = np.vstack([P, out, inn])
+    r = verify.check_hull(Q, F, failure_cap=10**6)
+    rest = np.setdiff1d(np.arange(len(Q)), V)
+    assert rest.size > 100
+    S = np.concatenate([_exact_signs(P, F, Q[rest[s:s + 500]]) for s in range(0, rest.size, 500)])
+    expect = set(rest[(S < 0).any(axis=1)].tolist())
+    assert len(expect) >= 10
+    assert {f.indices["points"][-1] for f in r.failures_of("coverage")} == expect
+    assert r.stats["points_checked"] == rest.size
