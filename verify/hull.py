@@ -44,6 +44,7 @@ from .report import CHECKS, Report
 __all__ = ["check_hull", "surface_checks"]
 
 _PAIR_CHUNK = 1 << 20
+_SUPPORT_CHUNK = 1 << 17     # vertex support pairs per batch: its temporaries stay in cache
 
 
 def _o3(P, a, b, c, d):
@@ -211,7 +212,7 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
     skip_x, skip_y = AX[tk[0], (tk[1] + 2) % 3], AX[tk[0], (tk[1] + 1) % 3]
     lo = run = 0
     while lo < K * 3 and sink.count(check) == before:
-        hi = int(np.searchsorted(cum, cum[lo] + _PAIR_CHUNK, side="right")) - 1
+        hi = int(np.searchsorted(cum, cum[lo] + _SUPPORT_CHUNK, side="right")) - 1
         hi = max(hi, lo + 1)
         hi = min(hi, 3 * K)
         reps = per[lo:hi]
