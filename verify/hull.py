@@ -623,6 +623,7 @@ def _polygon_points(P, cycle, q, stats):
 # Floats only choose where a walk starts and which box sizes to try.
 
 _WALK_STEPS = 48
+_GRID_FACTOR = 2
 
 
 def _interior_point(P, F):
@@ -890,10 +891,11 @@ def _outside_boxes(P, q, boxes, chunk=1 << 15):
     return pos, np.concatenate(cols, axis=1)
 
 
-def _grid_level(T, loc, cells):
+def _grid_level(T, loc, cells, boxes=()):
     """Which columns of ``T`` ((3, k) coordinates) lie in a cell, proven inside the hull,
     of a grid of about ``cells`` cubes per axis over their bounding box; None when the
-    grid would need more corner tests than it could save."""
+    grid would need more corner tests than it could save.  Corners in one of ``boxes``
+    (each proven inside the hull) are inside without a walk."""
     k = T.shape[1]
     lo, hi = T.min(axis=1), T.max(axis=1)
     span = float((hi - lo).max())
@@ -934,10 +936,15 @@ def _grid_level(T, loc, cells):
         return None
     with np.errstate(all="ignore"):
         NX = np.ldexp(k0 + nodes, -e)
-    good = np.flatnonzero(np.isfinite(NX).all(axis=1))
+    in_box = np.zeros(nodes.shape[0], dtype=bool)
+    if boxes:
+        NT = NX.T.copy()
+        for box in boxes:
+            in_box |= _in_box(NT, box)
+    good = np.flatnonzero(np.isfinite(NX).all(axis=1) & ~in_box)
     node_in = np.zeros(G + 1, dtype=bool)
     st = loc.locate(NX[good])[0]
-    hit = nodes[good[st == 1]]
+    hit = np.concatenate([nodes[good[st == 1]], nodes[in_box]])
     node_in[hit[:, 0], hit[:, 1], hit[:, 2]] = True
     cell_in = np.ones(G, dtype=bool)
     for dx in (0, 1):
@@ -972,9 +979,9 @@ def _locate_points(P, F, q, stats):
         # against the points left in unproven cells (about 1 / cells of them), measured
         # best near (points / 12) ** (1/3) cells per axis (the power-of-two side gives
         # between half and all of the cells asked for); a coarser one if refused.
-        cells = int(np.clip(2 * np.cbrt(todo.size / 12), 16, 128))
+        cells = int(np.clip(_GRID_FACTOR * np.cbrt(todo.size / 12), 16, 128))
         for c in (cells, cells // 2):
-            inside = _grid_level(T, loc, c)
+            inside = _grid_level(T, loc, c, boxes)
             if inside is not None:
                 keep = ~inside
                 todo, T = todo[keep], T[:, keep]
