@@ -216,17 +216,16 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
         hi = max(hi, lo + 1)
         hi = min(hi, 3 * K)
         reps = per[lo:hi]
-        fi = np.repeat(sf[lo:hi], reps)
-        vi = np.repeat(sv[lo:hi], reps)
-        ii = np.repeat(np.arange(lo, hi), reps)
-        offs = np.arange(int(reps.sum())) - np.repeat(cum[lo:hi] - cum[lo], reps)
-        wi = snext[starts[vi] + offs]
-        # A neighbour that is a vertex of the triangle is exactly on its plane (sign 0,
-        # always passes): left out, since a zero sign costs the exact stage.
-        Bf = B[fi]
-        keep = np.flatnonzero((wi != Bf[:, 0]) & (wi != Bf[:, 1]) & (wi != Bf[:, 2])
+        ii = np.repeat(np.arange(lo, hi), reps)          # the incidence (v, a, b) of a pair
+        wi = snext[np.arange(ii.size) + np.repeat(starts[sv[lo:hi]] - (cum[lo:hi] - cum[lo]),
+                                                  reps)]  # each neighbour of v in turn
+        # A neighbour that is a vertex of the triangle (a or b; never v) is exactly on its
+        # plane (sign 0, always passes): left out, since a zero sign costs the exact stage.
+        keep = np.flatnonzero((wi != snext[ii]) & (wi != safter[ii])
                               & (wi != skip_x[ii]) & (wi != skip_y[ii]))
-        fi, vi, wi, Bf = fi[keep], vi[keep], wi[keep], Bf[keep]
+        ii, wi = ii[keep], wi[keep]
+        fi, vi = sf[ii], sv[ii]
+        Bf = B[fi]
         run += keep.size
         sgn = _o3(P, Bf[:, 0], Bf[:, 1], Bf[:, 2], wi)
         bad = np.flatnonzero(sgn < 0)
