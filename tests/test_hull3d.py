@@ -592,3 +592,23 @@ def test_coverage_of_qhull_outputs_matches_brute_force(family):
     assert len(expect) >= 10
     assert {f.indices["points"][-1] for f in r.failures_of("coverage")} == expect
     assert r.stats["points_checked"] == rest.size
+
+
+@pytest.mark.parametrize("rotate", [False, True])
+def test_thin_hulls_walk_from_good_guesses(rotate):
+    # A ball flattened 4096 times, lying along the axes or diagonally: the walks start in
+    # a scaled, whitened frame, so none runs out of steps into the test against every facet
+    rng = np.random.default_rng(17)
+    P = _ball(rng, 20000) * [1, 1, 2.0 ** -12]
+    if rotate:
+        P = P @ np.linalg.qr(rng.normal(size=(3, 3)))[0].T
+    F = _outward_hull(P)
+    V = np.unique(F)
+    out = P[V[:15]] + (P[V[:15]] - P.mean(axis=0)) * 2.0 ** -20
+    Q = np.vstack([P, out])
+    r = verify.check_hull(Q, F, failure_cap=100)
+    got = sorted(f.indices["points"][-1] for f in r.failures_of("coverage"))
+    S = _exact_signs(P, F, out)
+    assert got == [len(P) + i for i in np.flatnonzero((S < 0).any(axis=1))] and len(got) >= 10
+    assert r.stats["points_tested_against_every_facet"] == 0
+    assert r.stats["points_walked_far"] <= r.stats["points_walked"] // 100

@@ -672,10 +672,19 @@ class _Locator:
         self.corners = [P[F[:, j]] for j in range(3)]   # per-facet vertex coordinates
         with np.errstate(all="ignore"):
             # The float guess of the facet where the ray from o through x leaves: the one
-            # maximizing n.(x - o) / n.(a - o); a power-of-two scale keeps it finite.
-            _, e = np.frexp(np.abs(P[_vertices(F)] - o).max())
-            self.e = int(e)
-            A, B, C = (np.ldexp(P[F[:, j]] - o, -self.e) for j in range(3))
+            # maximizing n.(x - o) / n.(a - o), in a frame scaled by a power of two per axis
+            # (finite, and a flat hull looks round there: rays map to rays, facets to facets).
+            _, e = np.frexp(np.abs(P[_vertices(F)] - o).max(axis=0))
+            self.e = e.astype(np.int64)
+            self.M = self.Minv = np.eye(3)
+            D = np.ldexp(P[_vertices(F)] - o, -self.e)
+            # and whitened (the vertices' covariance made the identity), so that a thin
+            # hull lying diagonally looks round too; a linear map keeps rays and facets
+            w, R = np.linalg.eigh(D.T @ D / D.shape[0])
+            if np.isfinite(w).all() and w.max() > 0:
+                w = np.maximum(w, w.max() * 2.0 ** -80)
+                self.M, self.Minv = R / np.sqrt(w), (R * np.sqrt(w)).T
+            A, B, C = (self._frame(P[F[:, j]]) for j in range(3))
             nrm = np.cross(B - A, C - A)
             h = np.einsum("fj,fj->f", nrm, A)
             self.W = np.nan_to_num(nrm / h[:, None])          # (m, 3)
@@ -708,7 +717,7 @@ class _Locator:
         D = self._bin_centres(bins)
         self.r, self.table = r // factor, coarse
         with np.errstate(all="ignore"):
-            X = self.o + np.ldexp(D, self.e)
+            X = self.o + np.ldexp(D @ self.Minv, self.e)
         ok = np.isfinite(X).all(axis=1)
         table = self.start(np.where(ok[:, None], X, self.o))
         st, g = self.locate(X[ok], cone_only=True)
@@ -748,19 +757,24 @@ class _Locator:
             out[s:s + step] = np.argmax(U[s:s + step] @ self.W.T, axis=1)
         return out
 
+    def _frame(self, X):
+        """Float coordinates of X - o in the guessing frame (scaled, whitened)."""
+        with np.errstate(all="ignore"):
+            return np.nan_to_num(np.ldexp(X - self.o, -self.e) @ self.M)
+
     def start(self, X):
         """Float guesses of each point's facet (a direction bin's facet)."""
-        with np.errstate(all="ignore"):
-            return self.table[self._bins(X - self.o)]
+        return self.table[self._bins(self._frame(X))]
 
-    def locate(self, X, steps=_WALK_STEPS, cone_only=False):
+    def locate(self, X, steps=_WALK_STEPS, cone_only=False, start=None):
         """Per row of ``X`` (float64 (k, 3)): (status, facet).  status 1: inside or on the
         hull (in the closed tetrahedron (o, facet)); -1: strictly outside ``facet``'s
-        plane; 0: not placed within ``steps`` steps of the walk (no claim).  With
-        ``cone_only`` the plane test is left out (status 1 for every placed point)."""
+        plane; 0: not placed within ``steps`` steps of the walk (no claim; the facet is
+        where the walk stopped).  With ``cone_only`` the plane test is left out (status 1
+        for every placed point).  ``start``: the facets to walk from (default: guesses)."""
         nbr = self.nbr
         k = X.shape[0]
-        g = self.start(X)
+        g = self.start(X) if start is None else start.copy()
         status = np.zeros(k, dtype=np.int8)
         placed = np.zeros(k, dtype=bool)
         active = np.arange(k)
@@ -897,16 +911,17 @@ def _grid_level(T, loc, cells, boxes=()):
     (each proven inside the hull) are inside without a walk."""
     k = T.shape[1]
     lo, hi = T.min(axis=1), T.max(axis=1)
-    span = float((hi - lo).max())
-    if not span > 0 or not np.isfinite(span):
+    span = hi - lo
+    if not (span.max() > 0 and np.isfinite(span).all()):
         return None
-    # Cell side 2**-e, a power of two, so that floor(x * 2**e) is an exact cell index and
-    # cell corners k * 2**-e are exact doubles; capped so that cell indices stay below
-    # 2**51 (their float arithmetic then is exact integer arithmetic) and the side is at
-    # least 2**-1074 (so every corner, an integer below 2**53 times it, is a double).
-    e = -int(np.frexp(span / cells)[1])
-    big = int(np.frexp(np.abs(np.concatenate([lo, hi])).max())[1])
-    e = min(e, 51 - big, 1074)
+    # Cell sides 2**-e[j], powers of two per axis (a flat cloud gets flat cells), so that
+    # floor(x * 2**e) is an exact cell index and cell corners k * 2**-e are exact doubles;
+    # capped so that cell indices stay below 2**51 (their float arithmetic then is exact
+    # integer arithmetic) and the sides are at least 2**-1074 (so every corner, an integer
+    # below 2**53 times a side, is a double).
+    e = -np.frexp(np.where(span > 0, span, span.max()) / cells)[1].astype(np.int64)
+    big = np.frexp(np.maximum(np.abs(lo), np.abs(hi)))[1].astype(np.int64)
+    e = np.minimum(np.minimum(e, 51 - big), 1074)
     k0 = np.floor(np.ldexp(lo, e))
     G = (np.floor(np.ldexp(hi, e)) - k0 + 1).astype(np.int64)
     ncell = int(np.prod(G))
@@ -915,9 +930,9 @@ def _grid_level(T, loc, cells, boxes=()):
     fid = np.zeros(k)
     f = np.empty(k)
     for j in range(3):
-        np.ldexp(T[j], e, out=f)
+        np.ldexp(T[j], e[j], out=f)
         np.floor(f, out=f)
-        if e <= -2:
+        if e[j] <= -2:
             # x * 2**e rounds to -0.0 only for tiny negative x (then the floor is -1)
             f[(f == 0) & (T[j] < 0)] = -1
         f -= k0[j]
@@ -988,7 +1003,15 @@ def _locate_points(P, F, q, stats):
     stats["points_in_grid_cells"] = int(before - todo.size)
     stats["points_walked"] = int(todo.size)
     if todo.size:
-        status, g = loc.locate(np.ascontiguousarray(T.T))
+        X = np.ascontiguousarray(T.T)
+        status, g = loc.locate(X)
+        late = np.flatnonzero(status == 0)
+        stats["points_walked_far"] = int(late.size)
+        if late.size:
+            # far from where they started (a poor guess): walk on, still far cheaper than
+            # a test against every facet
+            status[late], g[late] = loc.locate(X[late], steps=64 + 4 * int(np.sqrt(F.shape[0])),
+                                               start=g[late])
         out = status == -1
         result[todo[out]] = g[out]
         todo = todo[status == 0]
