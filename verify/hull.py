@@ -44,6 +44,7 @@ from .report import CHECKS, Report
 __all__ = ["check_hull", "surface_checks"]
 
 _PAIR_CHUNK = 1 << 20
+_SUPPORT_CHUNK = 1 << 17     # vertex support pairs per batch: its temporaries stay in cache
 
 
 def _o3(P, a, b, c, d):
@@ -96,6 +97,16 @@ _OUTSIDE = {1: "p lies strictly on the inner side of the plane of triangle a, b,
             -1: "p lies strictly outside the plane of triangle a, b, c (counterclockwise seen "
                 "from outside): the surface is not convex there",
             0: "p lies in the plane of triangle a, b, c"}
+
+
+def _apex_across(em, K):
+    """(K, 3): for each triangle t and position i, the far vertex of the other triangle on
+    the edge opposite vertex i of t (face record i * K + t of ``em``), -1 where none."""
+    AX = np.full(3 * K, -1, dtype=np.int64)
+    r1, r2 = em.pair_first, em.pair_second
+    AX[r1] = em.opposite(r2)
+    AX[r2] = em.opposite(r1)
+    return AX.reshape(3, K).T
 
 
 def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
@@ -193,17 +204,30 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
     cum = np.concatenate([[0], np.cumsum(per)])
     total = int(cum[-1])
     stats[f"{what}_vertex_support_tests"] = total
-    lo = 0
+    # The far vertices of the triangles across a triangle's edges at v were tested against
+    # its plane by the edge test (orient3d(u, w, a1, a2) and orient3d(w, u, a2, a1) are
+    # equal, an even permutation), so they are left out here.
+    AX = _apex_across(em, K)
+    tk = order // 3, order % 3                 # triangle and position of each incidence
+    skip_x, skip_y = AX[tk[0], (tk[1] + 2) % 3], AX[tk[0], (tk[1] + 1) % 3]
+    lo = run = 0
     while lo < K * 3 and sink.count(check) == before:
-        hi = int(np.searchsorted(cum, cum[lo] + _PAIR_CHUNK, side="right")) - 1
+        hi = int(np.searchsorted(cum, cum[lo] + _SUPPORT_CHUNK, side="right")) - 1
         hi = max(hi, lo + 1)
         hi = min(hi, 3 * K)
         reps = per[lo:hi]
-        fi = np.repeat(sf[lo:hi], reps)
-        vi = np.repeat(sv[lo:hi], reps)
-        offs = np.arange(int(reps.sum())) - np.repeat(cum[lo:hi] - cum[lo], reps)
-        wi = snext[starts[vi] + offs]
-        sgn = _o3(P, B[fi, 0], B[fi, 1], B[fi, 2], wi)
+        ii = np.repeat(np.arange(lo, hi), reps)          # the incidence (v, a, b) of a pair
+        wi = snext[np.arange(ii.size) + np.repeat(starts[sv[lo:hi]] - (cum[lo:hi] - cum[lo]),
+                                                  reps)]  # each neighbour of v in turn
+        # A neighbour that is a vertex of the triangle (a or b; never v) is exactly on its
+        # plane (sign 0, always passes): left out, since a zero sign costs the exact stage.
+        keep = np.flatnonzero((wi != snext[ii]) & (wi != safter[ii])
+                              & (wi != skip_x[ii]) & (wi != skip_y[ii]))
+        ii, wi = ii[keep], wi[keep]
+        fi, vi = sf[ii], sv[ii]
+        Bf = B[fi]
+        run += keep.size
+        sgn = _o3(P, Bf[:, 0], Bf[:, 1], Bf[:, 2], wi)
         bad = np.flatnonzero(sgn < 0)
         sink.many(check, bad, lambda j: (
             f"the {what} is not convex at vertex {int(vi[j])}: its neighbour {int(wi[j])} lies "
@@ -211,6 +235,7 @@ def surface_checks(P, B, sink, check, stats, *, what="hull") -> bool:
             {"points": face(fi[j]) + [int(wi[j])]},
             _cert(P, face(fi[j]) + [int(wi[j])], ("a", "b", "c", "p"), _OUTSIDE)))
         lo = hi
+    stats[f"{what}_vertex_support_tests_run"] = int(run)
     if sink.count(check) > before:
         return False
     # Winding: how often the ring of v passes the direction of w*, the far end of v's
@@ -393,12 +418,15 @@ def _reference_signs(P, F):
     """Per facet, the exact side (+1 inner, as for an outward facet) of some point off its
     line/plane, or 0 when every point is on it (the points do not span the full dimension).
 
-    A few extreme points decide almost every facet; the rest are tested against a set of
-    affinely independent points, one of which is off any line or plane."""
+    Any point off a facet's plane will do: the orientation it gives is only a proposal,
+    and the surface and coverage checks that follow certify (or refute) the oriented
+    facets whichever point chose it.  So the facet vertices are tried first (a handful
+    of extreme ones, then an affinely independent set of them: when the vertices span
+    the full dimension one of those is off every facet's plane); only facets all of
+    whose vertices' span lies in their plane fall back to the same search over all points."""
     from .check3d import affine_witness
 
     m, dim = F.shape
-    n = P.shape[0]
     out = np.zeros(m, dtype=np.int8)
     cols = [F[:, j] for j in range(dim)]
 
@@ -407,31 +435,39 @@ def _reference_signs(P, F):
             return predicates.orient2d_signs(P[cols[0][rows]], P[cols[1][rows]], P[q])
         return _o3(P, cols[0][rows], cols[1][rows], cols[2][rows], q)
 
-    cand = np.unique(np.concatenate([np.argmin(P, axis=0), np.argmax(P, axis=0),
-                                     np.linspace(0, n - 1, min(n, 16)).astype(np.int64)]))
-    witness = affine_witness(np.pad(P, ((0, 0), (0, 3 - dim)))) if dim == 3 else \
-        affine_witness(np.pad(P, ((0, 0), (0, 1))))[:3]
+    def candidates(idx):
+        Q = P[idx]
+        extreme = np.concatenate([np.argmin(Q, axis=0), np.argmax(Q, axis=0),
+                                  np.linspace(0, idx.size - 1, min(idx.size, 16)).astype(np.int64)])
+        witness = affine_witness(np.pad(Q, ((0, 0), (0, 3 - dim))))[:dim + 1]
+        return list(idx[np.unique(extreme)]) + list(idx[witness])
+
     todo = np.arange(m)
-    for q in list(cand) + list(witness):
-        if todo.size == 0:
-            break
-        s = sign(todo, np.full(todo.size, q))
-        hit = s != 0
-        out[todo[hit]] = s[hit]
-        todo = todo[~hit]
+    for idx in (_vertices(F), np.arange(P.shape[0])):
+        for q in candidates(idx):
+            if todo.size == 0:
+                return out
+            s = sign(todo, np.full(todo.size, q))
+            hit = s != 0
+            out[todo[hit]] = s[hit]
+            todo = todo[~hit]
     return out
 
 
 def _orient_facets(P, F, orientation, sink, state):
     dim = F.shape[1]
     if dim == 3:
-        axes = _projection(P, F[:, 0], F[:, 1], F[:, 2])
+        # collinear in 3-D iff collinear in every coordinate projection; a projection is
+        # only tried on the facets not yet known to be non-degenerate
+        A, B, C = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
         degenerate = np.ones(F.shape[0], dtype=bool)
         for pair in ((0, 1), (1, 2), (0, 2)):
-            degenerate &= predicates.orient2d_signs(P[F[:, 0]][:, list(pair)],
-                                                    P[F[:, 1]][:, list(pair)],
-                                                    P[F[:, 2]][:, list(pair)]) == 0
-        del axes
+            rows = np.flatnonzero(degenerate)
+            if rows.size == 0:
+                break
+            cols = list(pair)
+            degenerate[rows] = predicates.orient2d_signs(A[rows][:, cols], B[rows][:, cols],
+                                                         C[rows][:, cols]) == 0
         sink.many("orientation", np.flatnonzero(degenerate), lambda t: (
             f"facet {t} {tuple(int(v) for v in F[t])} is degenerate: its vertices are collinear",
             {"facets": [int(t)], "points": [int(v) for v in F[t]]}, {"facet": [int(v) for v in F[t]]}))
@@ -521,9 +557,8 @@ def _hull_points(P, state, sink, stats):
     stats["hull_vertices"] = int(np.count_nonzero(is_vertex))
     if F.shape[1] == 2:
         from .certificates import orient2d_certificate
-        from .checker import hull_position
 
-        status, ef, et = hull_position(P, state["cycle"], q) if q.size else (np.zeros(0),) * 3
+        status, ef, et = _polygon_points(P, state["cycle"], q, stats)
         stats["points_on_hull_surface"] = int(np.count_nonzero((status == 0) | (status == 1)))
         out = np.flatnonzero(status == -1)
         sink.many("coverage", out, lambda i: (
@@ -531,7 +566,7 @@ def _hull_points(P, state, sink, stats):
             {"points": [int(q[i]), int(ef[i]), int(et[i])]},
             orient2d_certificate(P, [int(ef[i]), int(et[i]), int(q[i])])))
         return
-    outside_face = locate_in_convex(P, F, q)
+    outside_face = _locate_points(P, F, q, stats)
     out = np.flatnonzero(outside_face >= 0)
     stats["points_checked"] = int(q.size)
     sink.many("coverage", out, lambda i: (
@@ -543,31 +578,464 @@ def _hull_points(P, state, sink, stats):
               _OUTSIDE)))
 
 
-def _inside_inner_box(P, F, q):
-    """Which query points lie in an axis-parallel box proven (exactly) to be inside the hull.
+def _polygon_points(P, cycle, q, stats):
+    """2-D coverage: ``hull_position``'s answers for the points ``q``, except that points
+    in a few rectangles whose corners are proven strictly inside the polygon are strictly
+    inside by coordinate comparisons alone (status 2) and skip the two orient2d signs."""
+    from .checker import hull_position
 
-    The box is the bounding box of the points shrunk towards its centre by the first of
-    a few fractions for which all 8 corners (doubles, so exact predicate arguments) lie
-    inside or on every facet; a convex hull holding the corners holds the box, and a
-    point in the box is then inside by coordinate comparisons alone."""
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    status = np.full(q.size, 2, dtype=np.int64)
+    ef, et = np.full(q.size, -1, dtype=np.int64), np.full(q.size, -1, dtype=np.int64)
+    if q.size == 0:
+        return status, ef, et
+    C = P[cycle]
+    local = np.arange(cycle.size)
+
+    def prove(X):
+        # strictly inside, so the rectangle's points are too (not on the boundary)
+        at = np.arange(C.shape[0], C.shape[0] + len(X))
+        return hull_position(np.vstack([C, X]), local, at)[0] == 2
+
+    boxes = _inner_boxes(P, cycle, prove) if q.size > 64 else []
+    todo, _ = _outside_boxes(P, q, boxes)
+    stats["points_in_inner_boxes"] = int(q.size - todo.size)
+    if todo.size:
+        status[todo], ef[todo], et[todo] = hull_position(P, cycle, q[todo])
+    return status, ef, et
+
+
+# --------------------------------------------------------------------------- coverage (3-D)
+#
+# Every point must be proven inside or on the certified convex surface F.  Proofs, cheapest
+# first, each exact:
+#   * a box or a grid cell whose 8 corners are proven inside the hull lies inside it
+#     (convexity); a point in such a closed box is inside by exact coordinate comparisons
+#     (grid cells are bounded by multiples of a power of two, so a point's cell index is
+#     an exact floor of an exact power-of-two scaling);
+#   * otherwise a walk over the fan of tetrahedra (o, facet), o a double proven strictly
+#     inside every facet: three exact orient3d signs say whether the point lies in the
+#     cone from o over a facet (or across which edge to step to the neighbouring facet),
+#     and one more, against that facet's plane, decides inside (in the closed
+#     tetrahedron) or outside (strictly beyond a facet's plane: a certificate);
+#   * a point the walk has not placed within its step budget is tested exactly against
+#     every facet.
+# Floats only choose where a walk starts and which box sizes to try.
+
+_WALK_STEPS = 48
+_GRID_FACTOR = 2
+
+
+def _interior_point(P, F):
+    """A double strictly inside every (outward) facet of ``F``, exactly checked, or None."""
+    from .check3d import affine_witness
+
+    V = _vertices(F)
+    Q = P[V]
+    w = affine_witness(Q)
+    cands = []
+    with np.errstate(all="ignore"):
+        # Quarter first: exact for normal doubles and cannot overflow in the sum.
+        cands.append(np.mean(Q * 0.25, axis=0) * 4)
+        if len(w) == 4:
+            cands.append(np.mean(Q[w] * 0.25, axis=0) * 4)
+    A, B, C = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
+    for o in cands:
+        if np.isfinite(o).all() and \
+                (predicates.orient3d_signs(A, B, C, np.broadcast_to(o, A.shape)) > 0).all():
+            return o
+    return None
+
+
+def _vertices(F):
+    """The sorted distinct vertex indices of ``F`` (a bincount: cheaper than np.unique)."""
+    return np.flatnonzero(np.bincount(F.ravel()))
+
+
+def _neighbours(F):
+    """(m, 3): the facet across edge (F[f, e], F[f, e + 1]) of each facet f (closed,
+    consistently oriented surface: each directed edge's reverse is on exactly one facet)."""
     m = F.shape[0]
-    for frac in (0.998, 0.995, 0.99, 0.98, 0.95, 0.9, 0.8, 0.6, 0.4):
-        blo, bhi = mid - half * frac, mid + half * frac
-        if not (np.isfinite(blo).all() and np.isfinite(bhi).all()):
-            continue
-        corners = np.array([[x, y, z] for x in (blo[0], bhi[0]) for y in (blo[1], bhi[1])
-                            for z in (blo[2], bhi[2])])
-        A, B, C = (np.repeat(P[F[:, j]], 8, axis=0) for j in range(3))
-        signs = predicates.orient3d_signs(A, B, C, np.tile(corners, (m, 1)))
-        if (signs >= 0).all():
-            inbox = np.ones(P.shape[0], dtype=bool)
-            for j in range(3):
-                col = P[:, j]
-                inbox &= (col >= blo[j]) & (col <= bhi[j])
-            return inbox[q]
-    return np.zeros(q.size, dtype=bool)
+    u, v = F.ravel(), F[:, [1, 2, 0]].ravel()
+    n = int(F.max()) + 1
+    key = u * n + v
+    order = np.argsort(key, kind="stable")
+    pos = np.searchsorted(key[order], v * n + u)
+    return (order[pos] // 3).reshape(m, 3)
+
+
+class _Locator:
+    """Exact point location in a certified convex surface (see the comment above)."""
+
+    def __init__(self, P, F, o):
+        self.P, self.F, self.o = P, F, o
+        self.nbr = _neighbours(F)
+        self.corners = [P[F[:, j]] for j in range(3)]   # per-facet vertex coordinates
+        with np.errstate(all="ignore"):
+            # The float guess of the facet where the ray from o through x leaves: the one
+            # maximizing n.(x - o) / n.(a - o), in a frame scaled by a power of two per axis
+            # (finite, and a flat hull looks round there: rays map to rays, facets to facets).
+            _, e = np.frexp(np.abs(P[_vertices(F)] - o).max(axis=0))
+            self.e = e.astype(np.int64)
+            self.M = self.Minv = np.eye(3)
+            D = np.ldexp(P[_vertices(F)] - o, -self.e)
+            # and whitened (the vertices' covariance made the identity), so that a thin
+            # hull lying diagonally looks round too; a linear map keeps rays and facets
+            w, R = np.linalg.eigh(D.T @ D / D.shape[0])
+            if np.isfinite(w).all() and w.max() > 0:
+                w = np.maximum(w, w.max() * 2.0 ** -80)
+                self.M, self.Minv = R / np.sqrt(w), (R * np.sqrt(w)).T
+            A, B, C = (self._frame(P[F[:, j]]) for j in range(3))
+            nrm = np.cross(B - A, C - A)
+            h = np.einsum("fj,fj->f", nrm, A)
+            self.W = np.nan_to_num(nrm / h[:, None])          # (m, 3)
+            cen = (A + B + C) / 3
+        # Direction bins (a cube map around o) each hold a facet near them: a walk's start.
+        # Coarse bins take the facets whose centroids fall in them (an empty bin: the float
+        # guess for its centre direction).
+        m = F.shape[0]
+        self.r = r = max(1, int(np.sqrt(m / 24)))
+        table = np.full(6 * r * r, -1, dtype=np.int64)
+        table[self._bins(cen)] = np.arange(m)
+        empty = np.flatnonzero(table < 0)
+        if empty.size and empty.size * m <= 1 << 24:
+            table[empty] = self._argmax(self._bin_centres(empty))
+        elif empty.size:
+            # too many for the float guess: the facet of the nearest filled bin before it
+            # (or, for the first ones, after it)
+            filled = np.flatnonzero(table >= 0)
+            at = np.clip(np.searchsorted(filled, empty) - 1, 0, filled.size - 1)
+            table[empty] = table[filled[at]]
+        self.table = table
+
+    def refine(self, factor=3):
+        """Finer bins, each holding the facet whose cone (from o) holds its centre
+        direction, found by walks from the coarse bins: later walks start closer."""
+        r = self.r * factor
+        bins = np.arange(6 * r * r)
+        coarse = self.table
+        self.r = r
+        D = self._bin_centres(bins)
+        self.r, self.table = r // factor, coarse
+        with np.errstate(all="ignore"):
+            X = self.o + np.ldexp(D @ self.Minv, self.e)
+        ok = np.isfinite(X).all(axis=1)
+        table = self.start(np.where(ok[:, None], X, self.o))
+        st, g = self.locate(X[ok], cone_only=True)
+        table[ok] = np.where(st != 0, g, table[ok])
+        self.r, self.table = r, table
+
+    def _bins(self, U):
+        with np.errstate(all="ignore"):
+            aU = np.abs(U)
+            a = np.argmax(aU, axis=1)
+            rows = np.arange(U.shape[0])
+            major = aU[rows, a]
+            s = U[rows, (a + 1) % 3] / major
+            t = U[rows, (a + 2) % 3] / major
+            r = self.r
+            i = np.clip(np.nan_to_num((s + 1) * (r / 2)), 0, r - 1).astype(np.int64)
+            j = np.clip(np.nan_to_num((t + 1) * (r / 2)), 0, r - 1).astype(np.int64)
+            face = 2 * a + (U[rows, a] < 0)
+        return (face * r + i) * r + j
+
+    def _bin_centres(self, bins):
+        r = self.r
+        face, rest = np.divmod(bins, r * r)
+        i, j = np.divmod(rest, r)
+        a, neg = np.divmod(face, 2)
+        U = np.zeros((bins.size, 3))
+        rows = np.arange(bins.size)
+        U[rows, a] = np.where(neg == 1, -1.0, 1.0)
+        U[rows, (a + 1) % 3] = (i + 0.5) * (2 / r) - 1
+        U[rows, (a + 2) % 3] = (j + 0.5) * (2 / r) - 1
+        return U
+
+    def _argmax(self, U, chunk=1 << 22):
+        out = np.empty(U.shape[0], dtype=np.int64)
+        step = max(1, chunk // max(self.W.shape[0], 1))
+        for s in range(0, U.shape[0], step):
+            out[s:s + step] = np.argmax(U[s:s + step] @ self.W.T, axis=1)
+        return out
+
+    def _frame(self, X):
+        """Float coordinates of X - o in the guessing frame (scaled, whitened)."""
+        with np.errstate(all="ignore"):
+            return np.nan_to_num(np.ldexp(X - self.o, -self.e) @ self.M)
+
+    def start(self, X):
+        """Float guesses of each point's facet (a direction bin's facet)."""
+        return self.table[self._bins(self._frame(X))]
+
+    def locate(self, X, steps=_WALK_STEPS, cone_only=False, start=None):
+        """Per row of ``X`` (float64 (k, 3)): (status, facet).  status 1: inside or on the
+        hull (in the closed tetrahedron (o, facet)); -1: strictly outside ``facet``'s
+        plane; 0: not placed within ``steps`` steps of the walk (no claim; the facet is
+        where the walk stopped).  With ``cone_only`` the plane test is left out (status 1
+        for every placed point).  ``start``: the facets to walk from (default: guesses)."""
+        nbr = self.nbr
+        k = X.shape[0]
+        g = self.start(X) if start is None else start.copy()
+        status = np.zeros(k, dtype=np.int8)
+        placed = np.zeros(k, dtype=bool)
+        active = np.arange(k)
+        for step in range(steps):
+            if active.size == 0:
+                break
+            ga, x = g[active], X[active]
+            a, b, c = (cj[ga] for cj in self.corners)
+            na = active.size
+            O = np.broadcast_to(self.o, (3 * na, 3))
+            # orient3d(o, a, b, x) > 0: x is strictly beyond the plane through o and edge
+            # (a, b), on the side away from c (for c itself the sign is -orient3d(a, b, c, o)
+            # < 0); likewise for edges (b, c) and (c, a).
+            s = predicates.orient3d_signs(O, np.concatenate([a, b, c]), np.concatenate([b, c, a]),
+                                          np.concatenate([x, x, x])).reshape(3, na)
+            beyond = s > 0
+            inside_cone = ~beyond.any(axis=0)
+            placed[active[inside_cone]] = True
+            move = np.flatnonzero(~inside_cone)
+            if move.size:
+                # Leave across the first edge beyond, in an order that rotates with the step
+                # (a fixed order can cycle in a walk on a non-Delaunay triangulation).
+                rot = np.roll(beyond[:, move], -(step % 3), axis=0)
+                edge = (np.argmax(rot, axis=0) + step) % 3
+                g[active[move]] = nbr[ga[move], edge]
+            active = active[move]
+        done = np.flatnonzero(placed)
+        if cone_only:
+            status[done] = 1
+        elif done.size:
+            gd = g[done]
+            side = predicates.orient3d_signs(*(cj[gd] for cj in self.corners), X[done])
+            status[done] = np.where(side >= 0, 1, -1)
+        return status, g
+
+
+_BOX_FRACTIONS = (0.999, 0.995, 0.98, 0.95, 0.9, 0.8, 0.65, 0.5, 0.35)
+
+
+def _inner_boxes(P, V, prove, most=12):
+    """Boxes proven inside the hull, largest first, as (lo, hi) pairs (2-D or 3-D).
+
+    Candidates: the vertices' bounding box shrunk towards its centre by a fraction per
+    axis (every combination of :data:`_BOX_FRACTIONS`); a box is proven when all its
+    corners (doubles) are: ``prove(corners)`` says which are (inside, exactly).  Only
+    boxes contained in no other proven box are kept (a union of boxes: a cross of slabs
+    covers more of a ball than one cube)."""
+    dim = P.shape[1]
+    lo, hi = P[V].min(axis=0), P[V].max(axis=0)
+    fr = np.array(_BOX_FRACTIONS)
+    k = fr.size
+    with np.errstate(all="ignore"):
+        mid, half = lo / 2 + hi / 2, hi / 2 - lo / 2
+        # ends[j, side, i]: coordinate j of the low (side 0) or high side of fraction i
+        ends = np.stack([mid[:, None] - half[:, None] * fr, mid[:, None] + half[:, None] * fr],
+                        axis=1)
+    grids = np.meshgrid(*(ends[j].ravel() for j in range(dim)), indexing="ij")
+    corners = np.column_stack([g.ravel() for g in grids])
+    ok = np.zeros(corners.shape[0], dtype=bool)
+    rows = np.flatnonzero(np.isfinite(corners).all(axis=1))
+    if rows.size:
+        ok[rows] = prove(corners[rows])
+    ok = ok.reshape((2, k) * dim).all(axis=tuple(range(0, 2 * dim, 2)))
+    cum = ok.copy()
+    for ax in range(dim):
+        cum = np.logical_or.accumulate(cum, axis=ax)
+    dominated = np.zeros_like(ok)
+    for ax in range(dim):
+        lead = (slice(None),) * ax
+        dominated[lead + (slice(1, None),)] |= cum[lead + (slice(None, -1),)]
+    best = np.argwhere(ok & ~dominated)
+    volume = np.prod(fr[best], axis=1)
+    best = best[np.argsort(-volume, kind="stable")][:most]
+    axes = list(range(dim))
+    return [(ends[axes, 0, b], ends[axes, 1, b]) for b in best]
+
+
+def _in_box(T, box):
+    """Which columns of ``T`` ((dim, k) coordinates) lie in the closed box (exact
+    comparisons)."""
+    blo, bhi = box
+    m = T[0] >= blo[0]
+    m &= T[0] <= bhi[0]
+    for j in range(1, T.shape[0]):
+        m &= T[j] >= blo[j]
+        m &= T[j] <= bhi[j]
+    return m
+
+
+def _outside_boxes(P, q, boxes, chunk=1 << 15):
+    """Positions in ``q`` (sorted point indices) of the points in none of ``boxes``, with
+    their coordinates as a contiguous (dim, k) array; the points go through in cache-sized
+    chunks (of all rows, without a gather, when ``q`` holds most of them)."""
+    n = P.shape[0]
+    dense = 2 * q.size > n
+    if dense:
+        wanted = np.zeros(n, dtype=bool)
+        wanted[q] = True
+    pos, cols = [], []
+    for s in range(0, n if dense else q.size, chunk):
+        if dense:
+            T = P[s:s + chunk].T.copy()
+            at = np.flatnonzero(wanted[s:s + chunk]) if not boxes else None
+        else:
+            T = P[q[s:s + chunk]].T.copy()
+            at = np.arange(T.shape[1])
+        if boxes:
+            covered = _in_box(T, boxes[0])
+            if dense:
+                covered |= ~wanted[s:s + chunk]
+            at = np.arange(T.shape[1])
+            if 4 * (covered.size - np.count_nonzero(covered)) < covered.size:
+                at = np.flatnonzero(~covered)     # few left: the other boxes test only those
+                T = T[:, at]
+                covered = np.zeros(at.size, dtype=bool)
+            for box in boxes[1:]:
+                covered |= _in_box(T, box)
+            keep = np.flatnonzero(~covered)
+            at, T = at[keep], T[:, keep]
+        elif dense:
+            T = T[:, at]
+        pos.append(at + s)
+        cols.append(T)
+    pos = np.concatenate(pos)
+    if dense:
+        pos = np.searchsorted(q, pos)           # point indices -> positions in q
+    return pos, np.concatenate(cols, axis=1)
+
+
+def _grid_level(T, loc, cells, boxes=()):
+    """Which columns of ``T`` ((3, k) coordinates) lie in a cell, proven inside the hull,
+    of a grid of about ``cells`` cubes per axis over their bounding box; None when the
+    grid would need more corner tests than it could save.  Corners in one of ``boxes``
+    (each proven inside the hull) are inside without a walk."""
+    k = T.shape[1]
+    lo, hi = T.min(axis=1), T.max(axis=1)
+    span = hi - lo
+    if not (span.max() > 0 and np.isfinite(span).all()):
+        return None
+    # Cell sides 2**-e[j], powers of two per axis (a flat cloud gets flat cells), so that
+    # floor(x * 2**e) is an exact cell index and cell corners k * 2**-e are exact doubles;
+    # capped so that cell indices stay below 2**51 (their float arithmetic then is exact
+    # integer arithmetic) and the sides are at least 2**-1074 (so every corner, an integer
+    # below 2**53 times a side, is a double).
+    e = -np.frexp(np.where(span > 0, span, span.max()) / cells)[1].astype(np.int64)
+    big = np.frexp(np.maximum(np.abs(lo), np.abs(hi)))[1].astype(np.int64)
+    e = np.minimum(np.minimum(e, 51 - big), 1074)
+    k0 = np.floor(np.ldexp(lo, e))
+    G = (np.floor(np.ldexp(hi, e)) - k0 + 1).astype(np.int64)
+    ncell = int(np.prod(G))
+    if ncell > 8 * k:
+        return None
+    fid = np.zeros(k)
+    f = np.empty(k)
+    for j in range(3):
+        np.ldexp(T[j], e[j], out=f)
+        np.floor(f, out=f)
+        if e[j] <= -2:
+            # x * 2**e rounds to -0.0 only for tiny negative x (then the floor is -1)
+            f[(f == 0) & (T[j] < 0)] = -1
+        f -= k0[j]
+        fid *= G[j]
+        fid += f
+    cid = fid.astype(np.int64)
+    occ = (np.bincount(cid, minlength=ncell) > 0).reshape(G)
+    need = np.zeros(G + 1, dtype=bool)
+    for dx in (0, 1):
+        for dy in (0, 1):
+            for dz in (0, 1):
+                need[dx:dx + G[0], dy:dy + G[1], dz:dz + G[2]] |= occ
+    nodes = np.argwhere(need)
+    if nodes.shape[0] > k // 2:
+        return None
+    with np.errstate(all="ignore"):
+        NX = np.ldexp(k0 + nodes, -e)
+    in_box = np.zeros(nodes.shape[0], dtype=bool)
+    if boxes:
+        NT = NX.T.copy()
+        for box in boxes:
+            in_box |= _in_box(NT, box)
+    good = np.flatnonzero(np.isfinite(NX).all(axis=1) & ~in_box)
+    node_in = np.zeros(G + 1, dtype=bool)
+    st = loc.locate(NX[good])[0]
+    hit = np.concatenate([nodes[good[st == 1]], nodes[in_box]])
+    node_in[hit[:, 0], hit[:, 1], hit[:, 2]] = True
+    cell_in = np.ones(G, dtype=bool)
+    for dx in (0, 1):
+        for dy in (0, 1):
+            for dz in (0, 1):
+                cell_in &= node_in[dx:dx + G[0], dy:dy + G[1], dz:dz + G[2]]
+    return cell_in.ravel()[cid]
+
+
+def _locate_points(P, F, q, stats):
+    """Like :func:`locate_in_convex`, by boxes, grid cells and walks (see above)."""
+    result = np.full(q.size, -1, dtype=np.int64)
+    if q.size == 0:
+        return result
+    o = _interior_point(P, F)
+    if o is None:
+        stats["coverage_method"] = "fan from a vertex"
+        return locate_in_convex(P, F, q)
+    stats["coverage_method"] = "boxes and walks"
+    loc = _Locator(P, F, o)
+    # the boxes' corner walks pay off only for more points than corners
+    boxes = _inner_boxes(P, _vertices(F), lambda X: loc.locate(X)[0] == 1) \
+        if q.size > 4 * len(_BOX_FRACTIONS) ** 3 else []
+    todo, T = _outside_boxes(P, q, boxes)
+    stats["inner_boxes"] = len(boxes)
+    stats["points_in_inner_boxes"] = int(q.size - todo.size)
+    if todo.size > 8 * F.shape[0]:
+        loc.refine()
+    before = todo.size
+    if todo.size >= max(4096, q.size // 50):
+        # One grid level: a cell side that balances corner walks (about cells**3 of them)
+        # against the points left in unproven cells (about 1 / cells of them), measured
+        # best near (points / 12) ** (1/3) cells per axis (the power-of-two side gives
+        # between half and all of the cells asked for); a coarser one if refused.
+        cells = int(np.clip(_GRID_FACTOR * np.cbrt(todo.size / 12), 16, 128))
+        for c in (cells, cells // 2):
+            inside = _grid_level(T, loc, c, boxes)
+            if inside is not None:
+                keep = ~inside
+                todo, T = todo[keep], T[:, keep]
+                break
+    stats["points_in_grid_cells"] = int(before - todo.size)
+    stats["points_walked"] = int(todo.size)
+    if todo.size:
+        X = np.ascontiguousarray(T.T)
+        status, g = loc.locate(X)
+        late = np.flatnonzero(status == 0)
+        stats["points_walked_far"] = int(late.size)
+        if late.size:
+            # far from where they started (a poor guess): walk on, still far cheaper than
+            # a test against every facet
+            status[late], g[late] = loc.locate(X[late], steps=64 + 4 * int(np.sqrt(F.shape[0])),
+                                               start=g[late])
+        out = status == -1
+        result[todo[out]] = g[out]
+        todo = todo[status == 0]
+    stats["points_tested_against_every_facet"] = int(todo.size)
+    if todo.size:
+        result[todo] = _every_facet(P, F, q[todo])
+    return result
+
+
+def _every_facet(P, F, q):
+    """For each query index: -1 if on the inner closed side of every facet, else the first
+    facet it lies strictly outside (exact; m signs a point)."""
+    result = np.full(q.size, -1, dtype=np.int64)
+    m = F.shape[0]
+    step = max(1, (1 << 20) // max(m, 1))
+    for s in range(0, q.size, step):
+        idx = np.arange(s, min(s + step, q.size))
+        qq = np.repeat(q[idx], m)
+        fr = np.tile(np.arange(m), idx.size)
+        sg = _o3(P, F[fr, 0], F[fr, 1], F[fr, 2], qq).reshape(idx.size, m)
+        neg = sg < 0
+        hit = neg.any(axis=1)
+        result[idx[hit]] = np.argmax(neg[hit], axis=1)
+    return result
 
 
 def locate_in_convex(P, F, q, chunk: int = 1 << 13):
@@ -601,7 +1069,7 @@ def locate_in_convex(P, F, q, chunk: int = 1 << 13):
         nrm = np.cross(B - A, C - A)
         h = np.einsum("fj,fj->f", nrm, A)
         W = np.nan_to_num((nrm / h[:, None]).T)   # (3, k)
-    inside = _inside_inner_box(P, F, q)
+    inside = np.zeros(q.size, dtype=bool)
     todo = np.flatnonzero(~inside)
     for s in range(0, todo.size, chunk):
         e_ = min(s + chunk, todo.size)
@@ -614,14 +1082,6 @@ def locate_in_convex(P, F, q, chunk: int = 1 << 13):
             ok &= (got == 0) | (got == ref[g])
         inside[todo[s:e_]] = ok
     rest = np.flatnonzero(~inside)
-    m = F.shape[0]
-    step = max(1, (1 << 20) // max(m, 1))
-    for s in range(0, rest.size, step):
-        idx = rest[s:s + step]
-        qq = np.repeat(q[idx], m)
-        fr = np.tile(np.arange(m), idx.size)
-        sg = _o3(P, F[fr, 0], F[fr, 1], F[fr, 2], qq).reshape(idx.size, m)
-        neg = sg < 0
-        hit = neg.any(axis=1)
-        result[idx[hit]] = np.argmax(neg[hit], axis=1)
+    if rest.size:
+        result[rest] = _every_facet(P, F, q[rest])
     return result
