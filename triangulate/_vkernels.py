@@ -183,6 +183,31 @@ def claims(pend, loc, best, out_t, out_p):
 
 
 @njit(cache=True)
+def claim_rows(F, ct, cp, rows):
+    """The three orientation questions of each claim, rows j * c + k: orient(a, b, p),
+    orient(b, c, p), orient(c, a, p) for claim point p in triangle (a, b, c)."""
+    c = ct.size
+    for k in range(c):
+        h = 3 * ct[k]
+        for j in range(3):
+            rows[0, j * c + k] = F[h + j]
+            rows[1, j * c + k] = F[h + (j + 1) % 3]
+            rows[2, j * c + k] = cp[k]
+
+
+@njit(cache=True)
+def still_pending(pend, loc):
+    """Drop the inserted points (``loc`` -1) from ``pend`` in place; returns how many remain."""
+    kept = 0
+    for k in range(pend.size):
+        q = pend[k]
+        if loc[q] >= 0:
+            pend[kept] = q
+            kept += 1
+    return kept
+
+
+@njit(cache=True)
 def _queue_points(head, link, t, skip, x, y, c0, c1, c2, nq, nr, rq, rrow, rcand, rows):
     """Queue every listed point of triangle t (except ``skip``) for relocation among
     the candidates (c0, c1[, c2]) with questions (x[j], y[j], q); empties the list."""

@@ -168,7 +168,7 @@ def _chain_sequential(P, chain) -> np.ndarray:
     return chain[np.asarray(stack, dtype=np.int64)]
 
 
-def _chain(P, chain, passes: int = 8) -> np.ndarray:
+def _chain(P, chain, passes: int = 24) -> np.ndarray:
     """The strictly convex chain (left turns only) from chain[0] to chain[-1]."""
     P = _table(P)
     for _ in range(passes):
@@ -361,7 +361,7 @@ def _build(P, seed):
             start = mesh.vtri[inserted[near]]
         done += pend.size
         _k.fill_lists(pend, _walk(mesh, start, pend), mesh.loc, mesh.head, mesh.link)
-        batch = pend
+        batch = pend.copy()          # the rounds compact pend in place
         while pend.size:
             _phase("insert")
             m, pend, dirty = _insert_round(mesh, m, pend)
@@ -410,17 +410,16 @@ def _insert_round(mesh, m, pend):
     the new (m, pend, dirty half-edges)."""
     c = _k.claims(pend, mesh.loc, mesh.best, mesh.claim_t, mesh.claim_p)
     ct, cp = mesh.claim_t[:c], mesh.claim_p[:c]
-    tri = mesh.V.take(ct, axis=0)
-    a, b, d = tri[:, 0], tri[:, 1], tri[:, 2]
-    signs = _orient(mesh.P, np.concatenate([a, b, d]), np.concatenate([b, d, a]),
-                    np.concatenate([cp, cp, cp])).reshape(3, c)
+    rows = mesh.rows
+    _k.claim_rows(mesh.F, ct, cp, rows)
+    signs = _orient(mesh.P, rows[0, :3 * c], rows[1, :3 * c], rows[2, :3 * c]).reshape(3, c)
     m, _, nd, nq, nr = _k.split_round(mesh.F, mesh.W, mesh.head, mesh.link, mesh.loc, mesh.tstamp,
                                       mesh.next_stamp(), ct, cp, signs, m, mesh.dirty, mesh.rq,
-                                      mesh.rrow, mesh.rcand, mesh.rows, mesh.best, mesh.estamp)
+                                      mesh.rrow, mesh.rcand, rows, mesh.best, mesh.estamp)
     _phase("relocate")
     mesh.relocate(nq, nr)
     _phase("insert")
-    return m, pend[mesh.loc.take(pend) >= 0], mesh.dirty[:nd]
+    return m, pend[:_k.still_pending(pend, mesh.loc)], mesh.dirty[:nd]
 
 
 def _flip_all(mesh, dirty):
