@@ -466,7 +466,11 @@ def main(argv=None) -> int:
             sizes, side = [10_000, 100_000], 20_000
         else:
             side = 100_000
-        repeat = args.repeat if "--repeat" in (argv if argv is not None else sys.argv[1:]) else 1
+        # Two interleaved runs by default: on this VM the first touch of memory the guest
+        # handed back costs up to ~3 ms per MB (measured: 400 MB in 1.2 s, then 0.09 s),
+        # which would bill whichever builder first grows the process; the best of two
+        # lets every builder run on memory already mapped.
+        repeat = args.repeat if "--repeat" in (argv if argv is not None else sys.argv[1:]) else 2
         table, met = vectorized_table(sizes, side, repeat, args.seed)
         print(table)
         return 1 if (args.strict and not met) else 0
