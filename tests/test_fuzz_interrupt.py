@@ -138,7 +138,9 @@ def _descendants(pid: int) -> dict[int, int]:
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="finds worker processes through /proc")
 def test_a_killed_worker_is_replaced_and_no_case_is_lost_or_counted_twice(tmp_path):
     families = "uniform,near-cocircular,ulp-grid"
-    argv = ["fuzz", "--target", "naive", "--cases", "300", "--points", "8", "--families", families,
+    # enough cases that work is left when the worker dies (with 300 the campaign could
+    # finish first on a loaded machine, and no loss was reported: a flaky failure)
+    argv = ["fuzz", "--target", "naive", "--cases", "1500", "--points", "8", "--families", families,
             "--shrink-seconds", "0", "--quiet", "--seed", "9", "--workers", "2"]
     proc = _start(*argv, "--corpus", str(tmp_path / "killed"))
     _wait_for_progress(proc, tmp_path / "killed", 40)
@@ -153,7 +155,7 @@ def test_a_killed_worker_is_replaced_and_no_case_is_lost_or_counted_twice(tmp_pa
     assert "worker process lost; their cases were re-run" in out or "worker processes lost" in out
     # The same table as an undisturbed run in one process.
     reference = io.StringIO()
-    C.run_campaign(C.CampaignConfig(target="naive", corpus=tmp_path / "ref", cases=300, points=8,
+    C.run_campaign(C.CampaignConfig(target="naive", corpus=tmp_path / "ref", cases=1500, points=8,
                                     families=tuple(families.split(",")), shrink_seconds=0, seed=9,
                                     quiet=True, progress=False), out=reference)
     assert _table_rows(out) == _table_rows(reference.getvalue())
