@@ -299,7 +299,7 @@ def test_walk_places_every_point_exactly():
         assert np.array_equal(status == 1, inside)
         assert (S[np.flatnonzero(status == -1), g[status == -1]] == -1).all()
     # too few steps: no claim, never a wrong one
-    status, g = loc.locate(X, steps=1)
+    status, g = loc.locate(X, moves=1)
     assert (status == 0).any()
     assert ((S >= 0).all(axis=1)[status == 1]).all()
     assert (S[np.flatnonzero(status == -1), g[status == -1]] == -1).all()

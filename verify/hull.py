@@ -621,7 +621,7 @@ def _polygon_points(P, cycle, q, stats):
 #     every facet.
 # Floats only choose where a walk starts and which box sizes to try.
 
-_WALK_STEPS = 48
+_WALK_MOVES = 48
 _GRID_FACTOR = 2
 
 
@@ -766,10 +766,10 @@ class _Locator:
         """Float guesses of each point's facet (a direction bin's facet)."""
         return self.table[self._bins(self._frame(X))]
 
-    def locate(self, X, steps=_WALK_STEPS, cone_only=False, start=None):
+    def locate(self, X, moves=_WALK_MOVES, cone_only=False, start=None):
         """Per row of ``X`` (float64 (k, 3)): (status, facet).  status 1: inside or on the
         hull (in the closed tetrahedron (o, facet)); -1: strictly outside ``facet``'s
-        plane; 0: not placed within ``steps`` steps of the walk (no claim; the facet is
+        plane; 0: not placed within ``moves`` moves of the walk (no claim; the facet is
         where the walk stopped).  With ``cone_only`` the plane test is left out (status 1
         for every placed point).  ``start``: the facets to walk from (default: guesses)."""
         nbr = self.nbr
@@ -778,7 +778,7 @@ class _Locator:
         status = np.zeros(k, dtype=np.int8)
         placed = np.zeros(k, dtype=bool)
         active = np.arange(k)
-        for step in range(steps):
+        for step in range(moves):
             if active.size == 0:
                 break
             ga, x = g[active], X[active]
@@ -1010,7 +1010,7 @@ def _locate_points(P, F, q, stats):
         if late.size:
             # far from where they started (a poor guess): walk on, still far cheaper than
             # a test against every facet
-            status[late], g[late] = loc.locate(X[late], steps=64 + 4 * int(np.sqrt(F.shape[0])),
+            status[late], g[late] = loc.locate(X[late], moves=64 + 4 * int(np.sqrt(F.shape[0])),
                                                start=g[late])
         out = status == -1
         result[todo[out]] = g[out]
