@@ -156,8 +156,7 @@ class IndexedPoints:
         return self._finish(out, rows, incircle_signs)
 
     # ---- helpers
-    @staticmethod
-    def _indices(function, named):
+    def _indices(self, function, named):
         rows = []
         size = None
         for name, value in named:
@@ -172,6 +171,10 @@ class IndexedPoints:
             elif arr.size != size:
                 raise ValueError(f"IndexedPoints.{function}(): argument {name} has {arr.size} rows, "
                                  f"argument {named[0][0]} has {size}")
+            if arr.dtype.kind == "u" and arr.size and int(arr.max()) > np.iinfo(np.int64).max:
+                row = int(np.argmax(arr > np.iinfo(np.int64).max))
+                raise ValueError(f"IndexedPoints.{function}(): argument {name}, row {row}: index "
+                                 f"{int(arr[row])} is outside [0, {len(self)})")
             if arr.dtype != np.int32 and arr.dtype != np.int64:
                 arr = arr.astype(np.int64)
             rows.append(arr)

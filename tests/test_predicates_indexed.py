@@ -130,6 +130,12 @@ def test_bad_indices_are_refused_with_argument_and_row():
         T.incircle([0], [1], [2], [3, 4])
     with pytest.raises(ValueError, match=r"1-D integer"):
         T.orient2d(np.zeros((1, 1), dtype=int), [1], [2])
+    with pytest.raises(ValueError, match=r"1-D integer"):
+        T.orient2d(np.int64(0), [1], [2])
+    with pytest.raises(ValueError, match=r"1-D integer"):
+        T.orient2d(np.array([True]), [1], [2])
+    with pytest.raises(ValueError, match=r"argument b, row 1: index 9223372036854775809 is outside"):
+        T.orient2d([0, 0], np.array([1, 2 ** 63 + 1], dtype=np.uint64), [2, 3])
 
 
 def test_mixed_index_dtypes_and_empty_batches():
