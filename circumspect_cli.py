@@ -57,9 +57,11 @@ def main(argv: list[str] | None = None) -> int:
     # Any subcommand stopped by Ctrl-C or SIGTERM ends with one line and 130/143, never a
     # traceback (campaigns handle both themselves: they store what they found first).
     previous = None
-    if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGTERM, _terminated)
     try:
+        # inside the try: signal.signal() runs pending handlers before it returns, so a
+        # signal that lands just after the handler is installed is raised right here
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _terminated)
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print(f"circumspect {args.command}: interrupted (SIGINT)", file=sys.stderr)
