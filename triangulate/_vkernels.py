@@ -10,15 +10,19 @@ hull grows by the same splits and flips as the inside.
 
 Geometric questions are asked from inside the loops, one row at a time, through
 the compiled stage A of ``predicates._kernels`` (the float filter of
-``IndexedPoints``, same formula, same operations, same bounds).  A row it
-leaves undecided is looked up in the *answer table*, exact signs that
-``vectorized.py`` computed earlier in batch (``predicates.indexed`` and the
-perturbation of ``vectorized.perturbed_incircle_signs``); a row not found there
-is written to the *question buffer* and the item that needed it (a walk, a claim,
-an edge) waits: the caller answers the whole buffer in one batch, stores the
-answers in the table and runs the kernel again.  No kernel computes a sign any
-other way, so every decision is an exact sign, and a float only chooses the
-order in which exact questions are asked.
+``IndexedPoints``, same formula, same operations, same bounds), then its adaptive
+stages inside their exponent range and ``predicates._widekernels`` (exact for every
+finite double: a wide-exponent filter, wide expansions) outside it, all with scalar
+arguments.  So every finite row is decided in compiled code.  What remains of the
+batch path: a row none of these answers (today only a zero cofactor of the
+perturbation, which its precondition rules out) is looked up in the *answer table*,
+exact signs that ``vectorized.py`` computed in batch (``predicates.indexed`` and
+``vectorized.perturbed_incircle_signs``); a row not found there is written to the
+*question buffer* and the item that needed it (a walk, a claim, an edge) waits: the
+caller answers the whole buffer in one batch, stores the answers in the table and
+runs the kernel again.  No kernel computes a sign any other way, so every decision
+is an exact sign, and a float only chooses the order in which exact questions are
+asked.
 
 The answer table is keyed by the sorted labels (an orientation by three, with
 d = -1; an InCircle by four) and stores the sign for the sorted order: both
@@ -41,6 +45,7 @@ from numba import njit, prange
 from predicates._kernels import (IC_HIGH, IC_LOW, O2_B, O2_C, O2_HIGH, O2_LOW, RESULT, SPLITTER, WORKSPACE,
                                  incircle_adapt, incircle_small, incircle_stage_a, orient2d_adapt, orient2d_bc,
                                  orient2d_stage_a)
+from predicates._widekernels import incircle_sign_any, orient2d_sign_any
 
 UNKNOWN = 2           # stage A's mark for an undecided row, and "no answer stored"
 LOCATED = 0           # point status: loc / onedge are valid
@@ -220,10 +225,13 @@ def _ask(qrows, qn, a, b, c, d):
 
 @njit(cache=True, inline="always")
 def _orient(P, a, b, c, kc, keys, vals):
-    """The exact orient2d sign of labels a, b, c if stage A, stages B and C (scalar
-    arguments only) or the table knows it, else UNKNOWN.  (A call that passes arrays
-    to a compiled function, even one seldom taken, slowed the walks by a factor of
-    three to five, so their rows that need a workspace wait for :func:`answer`.)"""
+    """The exact orient2d sign of labels a, b, c: stage A, stages B and C, then, for the
+    rows they leave (stage D's, and every row outside their exponent range),
+    ``predicates._widekernels.orient2d_sign_any``, exact for every finite double.  Scalar
+    arguments only: a call that passes arrays to a compiled function, even one seldom
+    taken, slowed the walks by a factor of three to five (the wide path allocates its
+    own small arrays, on its rare exact branch).  Never UNKNOWN; ``keys`` and ``vals``
+    are kept in the signature for the callers' symmetry with the InCircle rows."""
     ax = P[a, 0]
     ay = P[a, 1]
     bx = P[b, 0]
@@ -236,7 +244,7 @@ def _orient(P, a, b, c, kc, keys, vals):
     s = orient2d_bc(ax, ay, bx, by, cx, cy, kc[O2_LOW], kc[O2_HIGH], kc[O2_B], kc[O2_C], kc[RESULT], kc[SPLITTER])
     if s != UNKNOWN:
         return s
-    return _lookup(keys, vals, a, b, c, -1)
+    return orient2d_sign_any(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True, inline="always")
@@ -285,8 +293,8 @@ def _incircle_in_loop(P, rank, a, b, c, d, kc):
 
 @njit(cache=True)
 def _exact_orient(P, a, b, c, kc, ws):
-    """The exact orient2d sign of labels a, b, c from the compiled stages, or UNKNOWN
-    outside their range."""
+    """The exact orient2d sign of labels a, b, c from the compiled stages: stage A, the
+    adaptive stages inside their range, ``orient2d_sign_any`` (any finite double) outside."""
     ax = P[a, 0]
     ay = P[a, 1]
     bx = P[b, 0]
@@ -296,7 +304,10 @@ def _exact_orient(P, a, b, c, kc, ws):
     s = orient2d_stage_a(ax, ay, bx, by, cx, cy, kc[0])
     if s != UNKNOWN:
         return s
-    return orient2d_adapt(ax, ay, bx, by, cx, cy, kc, ws)
+    s = orient2d_adapt(ax, ay, bx, by, cx, cy, kc, ws)
+    if s != UNKNOWN:
+        return s
+    return orient2d_sign_any(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True)
@@ -304,10 +315,10 @@ def _cocircular(P, rank, a, b, c, d, kc, ws):
     """The perturbed InCircle sign of labels a, b, c, d whose exact InCircle is zero
     (``_common.cocircular_sign``): the sign of the lift cofactor of the point of highest
     lexicographic rank (``rank[label]``), -orient(a, b, c) = -1 when it is d,
-    orient(b, c, d) when a, -orient(a, c, d) when b, orient(a, b, d) when c.  UNKNOWN
-    when that orientation is out of the compiled stages' range, or zero (which the
-    precondition, (a, b, c) counterclockwise and distinct points, rules out: the
-    batch path then raises)."""
+    orient(b, c, d) when a, -orient(a, c, d) when b, orient(a, b, d) when c, each
+    exact for every finite double (:func:`_exact_orient`).  UNKNOWN only when that
+    orientation is zero, which the precondition ((a, b, c) counterclockwise, distinct
+    points) rules out: the batch path then raises."""
     ra = rank[a]
     rb = rank[b]
     rc = rank[c]
@@ -328,8 +339,9 @@ def _cocircular(P, rank, a, b, c, d, kc, ws):
 
 @njit(cache=True)
 def _exact_incircle(P, rank, a, b, c, d, kc, ws):
-    """The perturbed InCircle sign of labels a, b, c, d from the compiled stages, or
-    UNKNOWN outside their range."""
+    """The perturbed InCircle sign of labels a, b, c, d from the compiled stages: stage A,
+    the adaptive stages inside their range, ``incircle_sign_any`` (any finite double)
+    outside; an exact zero goes to the perturbation's cofactor (:func:`_cocircular`)."""
     ax = P[a, 0]
     ay = P[a, 1]
     bx = P[b, 0]
@@ -342,6 +354,8 @@ def _exact_incircle(P, rank, a, b, c, d, kc, ws):
     if s != UNKNOWN:
         return s
     s = incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, kc, ws)
+    if s == UNKNOWN:
+        s = incircle_sign_any(ax, ay, bx, by, cx, cy, dx, dy)
     if s == 0:
         s = _cocircular(P, rank, a, b, c, d, kc, ws)
     return s
@@ -349,11 +363,12 @@ def _exact_incircle(P, rank, a, b, c, d, kc, ws):
 
 @njit(cache=True)
 def answer(P, rank, qrows, qn, kc, keys, vals, count, ws):
-    """Answer the buffered questions that the compiled exact stages can (every finite
-    row inside their range): store those answers in the table (``count[0]`` entries,
-    never past half its size) and keep the others, compacted, in the buffer for the
-    caller's batch path.  Returns how many were stored (also added to ``count[1]``,
-    and the calls to ``count[2]``).  ``ws``: a ``predicates._kernels.workspace()``."""
+    """Answer the buffered questions in compiled code (every finite row: the adaptive
+    stages inside their range, ``predicates._widekernels`` outside): store the answers
+    in the table (``count[0]`` entries, never past half its size) and keep the others
+    (a full table, a zero cofactor), compacted, in the buffer for the caller's batch
+    path.  Returns how many were stored (also added to ``count[1]``, and the calls to
+    ``count[2]``).  ``ws``: a ``predicates._kernels.workspace()``."""
     room = keys.shape[0] // 2
     kept = 0
     stored = 0
@@ -489,9 +504,9 @@ def walk_part(F, W, P, inf, pts, loc, onedge, state, limit, kc, keys, vals, qrow
 def walk(F, W, P, rank, inf, pts, loc, onedge, state, limit, kc, keys, vals, count, qrows, qn):
     """Walk every point q of ``pts`` whose ``state[q]`` is WALKING from ``loc[q]``;
     sets ``loc``, ``onedge`` and ``state`` (LOCATED, or WALKING while a question is
-    pending).  Walks that wait for a question the compiled stages can answer
-    (:func:`answer`) go on after it; the kernel returns when every walk has ended or
-    waits for a row outside their range.  Returns (points still walking, total
+    pending).  Every orientation is decided in compiled code (:func:`_orient`), so
+    walks wait only for what none of the compiled stages answers (:func:`answer`
+    first; the kernel returns when every walk has ended or waits for the batch path).  Returns (points still walking, total
     steps), or (-1, 0) if a walk did not terminate (a bug)."""
     todo = np.empty(pts.size, pts.dtype)
     n = 0
@@ -917,7 +932,8 @@ def _lawson_pass(F, W, P, rank, inf, stack, ls, onstack, parked, pmark, stamp, r
             s = _orient(P, c, a, d, kc, keys, vals)
         else:
             # stage A; then exact small-integer differences and the perturbation's cofactor
-            # (scalar calls); then stages B-D; the table for the rows outside their range
+            # (scalar calls); then stages B-D in range, the wide kernels outside; the table
+            # only for what none of them answers
             s = incircle_stage_a(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[d, 0], P[d, 1],
                                  kc[1], kc[2], kc[3], kc[4], kc[5])
             if s == UNKNOWN:
@@ -988,8 +1004,9 @@ def lawson(F, W, P, rank, inf, stack, ls, onstack, parked, pmark, stamp, round_i
     perturbed InCircle(a, b, c, d) > 0.  An edge whose sign is not known yet is
     parked and its question asked (``ls[3]`` counts the edges tested, ``ls[4]`` the
     InCircle rows stages B-D took in the loop: calling them there does not slow it,
-    unlike the walks); the compiled exact stages answer the rest they can
-    (:func:`answer`) and the flips go on, until only rows outside their range wait.
+    unlike the walks); every finite row is answered there (stages B-D in their range,
+    ``predicates._widekernels`` outside), so an edge waits only for a row none of them
+    answers (:func:`answer`, then the caller's batch path).
     A flip turns t, u into (c, a, d), (d, b, c) and puts their four outer edges on
     the stack.  Returns the number of flips; ``ls[1]`` holds the edges parked for the
     next call.  ``ls[5]`` is the flips the round may still make: an edge flipped away
@@ -1039,4 +1056,4 @@ def finite_part(F, W, m, inf):
 # compiled into them too (predicates.jitcache).
 from predicates.jitcache import drop_stale_kernels  # noqa: E402
 
-drop_stale_kernels(globals(), ("predicates._kernels", "predicates.bounds"))
+drop_stale_kernels(globals(), ("predicates._kernels", "predicates._widekernels", "predicates.bounds"))

@@ -1,0 +1,60 @@
+"""Planted bugs in the wide-exponent kernels (``predicates/_widekernels.py``): the
+filter's constant and alignment, the exact path's two-sum, zero elimination and sign."""
+
+from . import Mutation
+
+_WIDE = "predicates/_widekernels.py"
+_TESTS = ("tests/test_widekernels.py",)
+
+MUTATIONS = (
+    Mutation(
+        "wide-filter-constant-too-small", _WIDE,
+        "math.frexp(ORIENT2D_A)",
+        "math.frexp(ORIENT2D_A / 3.0)",
+        "the bound written as EPSILON times the permanent, forgetting the 3 of Shewchuk's (3 + 16 eps) eps",
+        _TESTS),
+    Mutation(
+        "wide-incircle-filter-constant-too-small", _WIDE,
+        "math.frexp(INCIRCLE_A)",
+        "math.frexp(INCIRCLE_A / 4.0)",
+        "incircle's bound with orient2d's smaller leading coefficient (10 eps read as about 2.5 eps)",
+        _TESTS),
+    Mutation(
+        "wide-sum-alignment-off-by-one", _WIDE,
+        "s = am + math.ldexp(bm, -g)",
+        "s = am + math.ldexp(bm, 1 - g)",
+        "the smaller addend shifted by one binade too few (exponents of frexp's [1/2, 1) "
+        "confused with [1, 2))",
+        _TESTS),
+    Mutation(
+        "wide-two-sum-alignment-off-by-one", _WIDE,
+        "b = math.ldexp(bm, -g)",
+        "b = math.ldexp(bm, -g - 1)",
+        "the exact path's two-sum aligns the smaller component one binade too far",
+        _TESTS),
+    Mutation(
+        "wide-two-sum-drops-the-far-term", _WIDE,
+        "        return am, ae, bm, be\n",
+        "        return am, ae, 0.0, np.int64(0)\n",
+        "a component far below half an ulp treated as rounding noise: RN(a + b) = a is right, "
+        "but the error term is b, not 0",
+        _TESTS),
+    Mutation(
+        "wide-zero-elimination-drops-negatives", _WIDE,
+        "if hm != 0.0:",
+        "if hm > 0.0:",
+        "zero elimination written as a positivity test: negative components vanish",
+        _TESTS),
+    Mutation(
+        "wide-sign-of-the-smallest-component", _WIDE,
+        "return _sgn(M[n - 1])",
+        "return _sgn(M[0])",
+        "the expansion's sign read from its first component, the smallest, not the largest",
+        _TESTS),
+    Mutation(
+        "wide-overflowing-difference-not-rescaled", _WIDE,
+        "return m, np.int64(e) + 1",
+        "return m, np.int64(e)",
+        "a difference that overflows is halved but its exponent not restored",
+        _TESTS),
+)
