@@ -94,12 +94,12 @@ from .bounds import UNDERFLOW_GUARD, INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND
 from .bounds import ORIENT2D_A_SQUARED_4
 from ._kernels import UNDECIDED, incircle_small, incircle_stage_a, orient2d_bc, orient2d_stage_a
 
-__all__ = ["orient2d_sign_any", "incircle_sign_any", "orient2d_wide_filter", "incircle_wide_filter",
+__all__ = ["orient2d_sign_any", "incircle_sign_any", "orient2d_wide", "incircle_wide",
+           "orient2d_wide_filter", "incircle_wide_filter",
            "orient2d_wide_exact", "incircle_wide_exact", "UNDECIDED"]
 
 # Constants, read at compile time (predicates.jitcache drops the cached kernels when
 # bounds.py or _kernels.py changes).
-_O2_A_M, _O2_A_E = math.frexp(ORIENT2D_A)
 _IC_A_M, _IC_A_E = math.frexp(INCIRCLE_A)
 _O2_LOW, _O2_HIGH = 2.0 ** ORIENT2D_RANGE[0], 2.0 ** ORIENT2D_RANGE[1]
 _IC_LOW, _IC_HIGH = 2.0 ** INCIRCLE_RANGE[0], 2.0 ** INCIRCLE_RANGE[1]
@@ -108,14 +108,45 @@ _SHIFT_LIMIT = 60          # beyond this exponent gap the smaller addend is belo
 
 
 # --------------------------------------------------------------------------- wide numbers
+#
+# frexp and ldexp on the bit pattern (numba calls libm's, about 6 ns each; these are
+# a few integer operations): IEEE binary64 is sign, 11 exponent bits, 52 fraction bits.
+
+_EXPONENT_BITS = np.int64(0x7FF) << np.int64(52)
+_NOT_EXPONENT = ~_EXPONENT_BITS
+_HALF_EXPONENT = np.int64(1022) << np.int64(52)     # the exponent field of [1/2, 1)
+_TWO_54 = 2.0 ** 54
+
+
+@njit(cache=True, inline="always")
+def _frexp(x):
+    """math.frexp of a finite double (m in [1/2, 1) or 0, x = m * 2**e), exact: the
+    exponent field replaced by 1022's; a subnormal is first scaled by 2**54 (exact)."""
+    b = np.float64(x).view(np.int64)
+    field = (b >> np.int64(52)) & np.int64(0x7FF)
+    shift = np.int64(0)
+    if field == 0:
+        if x == 0.0:
+            return 0.0, np.int64(0)
+        b = np.float64(x * _TWO_54).view(np.int64)
+        field = (b >> np.int64(52)) & np.int64(0x7FF)
+        shift = np.int64(54)
+    m = np.int64((b & _NOT_EXPONENT) | _HALF_EXPONENT).view(np.float64)
+    return m, field - np.int64(1022) - shift
+
+
+@njit(cache=True, inline="always")
+def _pow2(k):
+    """2.0**k for an integer -1022 <= k <= 1023, exact (the bit pattern)."""
+    return np.int64(np.int64(k + 1023) << np.int64(52)).view(np.float64)
+
 
 @njit(cache=True, inline="always")
 def _wide(x):
     """The double x as a normalized wide number (m, e): exact (frexp), 0 for +-0.0."""
     if x == 0.0:
         return 0.0, np.int64(0)
-    m, e = math.frexp(x)
-    return m, np.int64(e)
+    return _frexp(x)
 
 
 @njit(cache=True, inline="always")
@@ -126,10 +157,9 @@ def _wdiff(a, b):
     if d == 0.0:
         return 0.0, np.int64(0)
     if abs(d) == np.inf:
-        m, e = math.frexp(0.5 * a - 0.5 * b)
-        return m, np.int64(e) + 1
-    m, e = math.frexp(d)
-    return m, np.int64(e)
+        m, e = _frexp(0.5 * a - 0.5 * b)
+        return m, e + 1
+    return _frexp(d)
 
 
 @njit(cache=True, inline="always")
@@ -157,10 +187,10 @@ def _wadd(am, ae, bm, be):
     g = ae - be
     if g > _SHIFT_LIMIT:
         return am, ae
-    s = am + math.ldexp(bm, -g)
+    s = am + bm * _pow2(-g)
     if s == 0.0:
         return 0.0, np.int64(0)
-    m, k = math.frexp(s)
+    m, k = _frexp(s)
     return m, ae + k
 
 
@@ -204,8 +234,11 @@ def orient2d_wide_filter(ax, ay, bx, by, cx, cy):
     y2m, y2e = _wdiff(by, cy)
     x2m, x2e = _wdiff(ay, cy)
     y1m, y1e = _wdiff(bx, cx)
-    lm, le = _wmul(x1m, x1e, y2m, y2e)
-    rm, re = _wmul(x2m, x2e, y1m, y1e)
+    # The products in wide form (m in [1/4, 1): RN of the exact product, exponents apart).
+    lm = x1m * y2m
+    le = x1e + y2e
+    rm = x2m * y1m
+    re = x2e + y1e
     # The signs of the products are exact (RN keeps signs; nothing underflows here):
     # unless both have one sign, the determinant's sign is known.
     sl = _sgn(lm)
@@ -214,11 +247,24 @@ def orient2d_wide_filter(ax, ay, bx, by, cx, cy):
         return -sr
     if sr == 0 or sl != sr:
         return sl
-    dm, de = _wadd(lm, le, -rm, re)
-    sm, se = _wadd(abs(lm), le, abs(rm), re)
-    bm, be = _wmul(_O2_A_M, np.int64(_O2_A_E), sm, se)
-    if _wgreater(abs(dm), de, bm, be):
-        return _sgn(dm)
+    # Both at the larger exponent: the smaller shifted exactly (by at most 60 binades,
+    # so above 2**-62), or, beyond that, below half an ulp of the larger: RN(det) is
+    # the larger term and the bound (ORIENT2D_A times it) is below it: decided.
+    if le >= re:
+        g = le - re
+        if g > _SHIFT_LIMIT:
+            return sl
+        rm = rm * _pow2(-g)
+    else:
+        g = re - le
+        if g > _SHIFT_LIMIT:
+            return -sr
+        lm = lm * _pow2(-g)
+    # Shewchuk's filter at that common scale: every operation RN, nothing underflows
+    # (the terms are multiples of 2**-115 below 1, the bound above 2**-56).
+    det = lm - rm
+    if abs(det) > ORIENT2D_A * (abs(lm) + abs(rm)):
+        return _sgn(det)
     return UNDECIDED
 
 
@@ -303,7 +349,7 @@ def _wtwo_sum(am, ae, bm, be):
     g = ae - be
     if g > _SHIFT_LIMIT:
         return am, ae, bm, be
-    b = math.ldexp(bm, -g)
+    b = bm * _pow2(-g)
     x = am + b
     b_virtual = x - am
     a_virtual = x - b_virtual
@@ -512,6 +558,27 @@ def incircle_wide_exact(ax, ay, bx, by, cx, cy, dx, dy):
 # --------------------------------------------------------------------------- the contract
 
 @njit(cache=True, nogil=True)
+def orient2d_wide(ax, ay, bx, by, cx, cy):
+    """The exact orient2d sign (+1, 0, -1) of any finite row from the wide stages alone
+    (filter, then expansions): for compiled callers that already ran stage A and the
+    in-range stages.  Scalars only."""
+    s = orient2d_wide_filter(ax, ay, bx, by, cx, cy)
+    if s != UNDECIDED:
+        return s
+    return orient2d_wide_exact(ax, ay, bx, by, cx, cy)
+
+
+@njit(cache=True, nogil=True)
+def incircle_wide(ax, ay, bx, by, cx, cy, dx, dy):
+    """The exact incircle sign (+1, 0, -1) of any finite row from the wide stages alone
+    (filter, then expansions), like :func:`orient2d_wide`.  Scalars only."""
+    s = incircle_wide_filter(ax, ay, bx, by, cx, cy, dx, dy)
+    if s != UNDECIDED:
+        return s
+    return incircle_wide_exact(ax, ay, bx, by, cx, cy, dx, dy)
+
+
+@njit(cache=True, nogil=True)
 def orient2d_sign_any(ax, ay, bx, by, cx, cy):
     """The exact sign (+1, 0, -1) of orient2d(a, b, c) for every finite double
     (positive iff a, b, c turn counterclockwise): stage A, stages B-C inside their
@@ -522,10 +589,7 @@ def orient2d_sign_any(ax, ay, bx, by, cx, cy):
     s = orient2d_bc(ax, ay, bx, by, cx, cy, _O2_LOW, _O2_HIGH, ORIENT2D_B, ORIENT2D_C, RESULT_ERRBOUND, _SPLIT)
     if s != UNDECIDED:
         return s
-    s = orient2d_wide_filter(ax, ay, bx, by, cx, cy)
-    if s != UNDECIDED:
-        return s
-    return orient2d_wide_exact(ax, ay, bx, by, cx, cy)
+    return orient2d_wide(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True, nogil=True)
@@ -541,10 +605,7 @@ def incircle_sign_any(ax, ay, bx, by, cx, cy, dx, dy):
     s = incircle_small(ax, ay, bx, by, cx, cy, dx, dy, _IC_LOW, _IC_HIGH)
     if s != UNDECIDED:
         return s
-    s = incircle_wide_filter(ax, ay, bx, by, cx, cy, dx, dy)
-    if s != UNDECIDED:
-        return s
-    return incircle_wide_exact(ax, ay, bx, by, cx, cy, dx, dy)
+    return incircle_wide(ax, ay, bx, by, cx, cy, dx, dy)
 
 
 # numba checks only this file's stamp; what the kernels took from these modules is

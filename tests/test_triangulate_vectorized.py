@@ -235,16 +235,17 @@ def _mixed_exponents(n, seed=0):
 
 
 @pytest.mark.parametrize("scalar_rows", [0, 10 ** 6])
-def test_questions_outside_the_compiled_range_go_out_in_batches(scalar_rows, monkeypatch):
-    # Mixed exponents put rows outside the compiled stages' range: those questions
-    # leave the kernels, are answered in batch (or one by one, for few) and stored;
-    # a question buffer of 3 rows forces every kernel to wait and run again.
+def test_questions_outside_the_compiled_range_stay_in_the_kernels(scalar_rows, monkeypatch):
+    # Mixed exponents put rows outside the compiled stages' range: they used to leave
+    # the kernels for the batch path (more than 50 questions in more than 3 batches
+    # here); predicates._widekernels now decides them in the loops, so with a question
+    # buffer of 3 rows no kernel waits and nothing is asked in batch.
     monkeypatch.setattr(vectorized, "_SCALAR_ROWS", scalar_rows)
     monkeypatch.setattr(vectorized, "_QUESTIONS_MIN", 3)
     points = _mixed_exponents(120)
     tri = same_as_dc(points, seed=1)
     stats = _build_stats(points)
-    assert stats["exact_batches"] > 3 and stats["exact_questions"] > 50
+    assert stats["exact_batches"] == 0 and stats["exact_questions"] == 0
     check_triangulation(tri, exact_area=False)
 
 

@@ -45,7 +45,7 @@ from numba import njit, prange
 from predicates._kernels import (IC_HIGH, IC_LOW, O2_B, O2_C, O2_HIGH, O2_LOW, RESULT, SPLITTER, WORKSPACE,
                                  incircle_adapt, incircle_small, incircle_stage_a, orient2d_adapt, orient2d_bc,
                                  orient2d_stage_a)
-from predicates._widekernels import incircle_sign_any, orient2d_sign_any
+from predicates._widekernels import incircle_wide, orient2d_wide
 
 UNKNOWN = 2           # stage A's mark for an undecided row, and "no answer stored"
 LOCATED = 0           # point status: loc / onedge are valid
@@ -224,10 +224,36 @@ def _ask(qrows, qn, a, b, c, d):
 
 
 @njit(cache=True, inline="always")
+def _fits(v, low, high):
+    """|v| in [low, high) or v = 0, without branches (the range tests of ``_kernels``
+    branch per coordinate, which mispredicts on mixed-exponent rows)."""
+    x = abs(v)
+    return (x < high) & ((x >= low) | (x == 0.0))
+
+
+@njit(cache=True, inline="always")
+def _orient_row_in_range(ax, ay, bx, by, cx, cy, kc):
+    low = kc[O2_LOW]
+    high = kc[O2_HIGH]
+    return (_fits(ax, low, high) & _fits(ay, low, high) & _fits(bx, low, high) & _fits(by, low, high)
+            & _fits(cx, low, high) & _fits(cy, low, high))
+
+
+@njit(cache=True, inline="always")
+def _incircle_row_in_range(P, a, b, c, d, kc):
+    low = kc[IC_LOW]
+    high = kc[IC_HIGH]
+    return (_fits(P[a, 0], low, high) & _fits(P[a, 1], low, high) & _fits(P[b, 0], low, high)
+            & _fits(P[b, 1], low, high) & _fits(P[c, 0], low, high) & _fits(P[c, 1], low, high)
+            & _fits(P[d, 0], low, high) & _fits(P[d, 1], low, high))
+
+
+@njit(cache=True, inline="always")
 def _orient(P, a, b, c, kc, keys, vals):
-    """The exact orient2d sign of labels a, b, c: stage A, stages B and C, then, for the
-    rows they leave (stage D's, and every row outside their exponent range),
-    ``predicates._widekernels.orient2d_sign_any``, exact for every finite double.  Scalar
+    """The exact orient2d sign of labels a, b, c: stage A; stages B and C inside their
+    exponent range; then the wide stages of ``predicates._widekernels`` (filter and
+    expansions, exact for every finite double) for stage D's rows and every row outside
+    the range.  Scalar
     arguments only: a call that passes arrays to a compiled function, even one seldom
     taken, slowed the walks by a factor of three to five (the wide path allocates its
     own small arrays, on its rare exact branch).  Never UNKNOWN; ``keys`` and ``vals``
@@ -241,10 +267,12 @@ def _orient(P, a, b, c, kc, keys, vals):
     s = orient2d_stage_a(ax, ay, bx, by, cx, cy, kc[0])
     if s != UNKNOWN:
         return s
-    s = orient2d_bc(ax, ay, bx, by, cx, cy, kc[O2_LOW], kc[O2_HIGH], kc[O2_B], kc[O2_C], kc[RESULT], kc[SPLITTER])
-    if s != UNKNOWN:
-        return s
-    return orient2d_sign_any(ax, ay, bx, by, cx, cy)
+    if _orient_row_in_range(ax, ay, bx, by, cx, cy, kc):
+        s = orient2d_bc(ax, ay, bx, by, cx, cy, kc[O2_LOW], kc[O2_HIGH], kc[O2_B], kc[O2_C], kc[RESULT],
+                        kc[SPLITTER])
+        if s != UNKNOWN:
+            return s
+    return orient2d_wide(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True, inline="always")
@@ -294,7 +322,7 @@ def _incircle_in_loop(P, rank, a, b, c, d, kc):
 @njit(cache=True)
 def _exact_orient(P, a, b, c, kc, ws):
     """The exact orient2d sign of labels a, b, c from the compiled stages: stage A, the
-    adaptive stages inside their range, ``orient2d_sign_any`` (any finite double) outside."""
+    adaptive stages inside their range, ``orient2d_wide`` (any finite double) outside."""
     ax = P[a, 0]
     ay = P[a, 1]
     bx = P[b, 0]
@@ -307,7 +335,7 @@ def _exact_orient(P, a, b, c, kc, ws):
     s = orient2d_adapt(ax, ay, bx, by, cx, cy, kc, ws)
     if s != UNKNOWN:
         return s
-    return orient2d_sign_any(ax, ay, bx, by, cx, cy)
+    return orient2d_wide(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True)
@@ -340,7 +368,7 @@ def _cocircular(P, rank, a, b, c, d, kc, ws):
 @njit(cache=True)
 def _exact_incircle(P, rank, a, b, c, d, kc, ws):
     """The perturbed InCircle sign of labels a, b, c, d from the compiled stages: stage A,
-    the adaptive stages inside their range, ``incircle_sign_any`` (any finite double)
+    the adaptive stages inside their range, ``incircle_wide`` (any finite double)
     outside; an exact zero goes to the perturbation's cofactor (:func:`_cocircular`)."""
     ax = P[a, 0]
     ay = P[a, 1]
@@ -355,7 +383,7 @@ def _exact_incircle(P, rank, a, b, c, d, kc, ws):
         return s
     s = incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, kc, ws)
     if s == UNKNOWN:
-        s = incircle_sign_any(ax, ay, bx, by, cx, cy, dx, dy)
+        s = incircle_wide(ax, ay, bx, by, cx, cy, dx, dy)
     if s == 0:
         s = _cocircular(P, rank, a, b, c, d, kc, ws)
     return s
@@ -536,10 +564,13 @@ def walk(F, W, P, rank, inf, pts, loc, onedge, state, limit, kc, keys, vals, cou
 
 @njit(cache=True, inline="always")
 def _closer(P, q, c, best, dist):
-    """Make inserted point c q's start if it is nearer (in floats) than the one so far."""
+    """Make inserted point c q's start if it is nearer (in floats) than the one so far.
+    The distance is max(|dx|, |dy|): no square to overflow or underflow, so points far
+    from unit scale (mixed exponents) still compare (a squared distance was inf or 0
+    for most of their pairs, and the first candidate won)."""
     dx = P[c, 0] - P[q, 0]
     dy = P[c, 1] - P[q, 1]
-    d = dx * dx + dy * dy
+    d = max(abs(dx), abs(dy))
     if best[q] < 0 or d < dist[q]:
         best[q] = c
         dist[q] = d
@@ -931,18 +962,23 @@ def _lawson_pass(F, W, P, rank, inf, stack, ls, onstack, parked, pmark, stamp, r
         elif b == inf:
             s = _orient(P, c, a, d, kc, keys, vals)
         else:
-            # stage A; then exact small-integer differences and the perturbation's cofactor
-            # (scalar calls); then stages B-D in range, the wide kernels outside; the table
-            # only for what none of them answers
+            # stage A; inside the stages' range exact small-integer differences and the
+            # perturbation's cofactor (scalar calls), then stages B-D; outside it the wide
+            # kernels; the table only for what none of them answers
             s = incircle_stage_a(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[d, 0], P[d, 1],
                                  kc[1], kc[2], kc[3], kc[4], kc[5])
             if s == UNKNOWN:
                 ls[4] += 1
-                s = _incircle_in_loop(P, rank, a, b, c, d, kc)
-                if s == UNKNOWN:
-                    s = _exact_incircle(P, rank, a, b, c, d, kc, ws)
+                if _incircle_row_in_range(P, a, b, c, d, kc):
+                    s = _incircle_in_loop(P, rank, a, b, c, d, kc)
                     if s == UNKNOWN:
-                        s = _lookup(keys, vals, a, b, c, d)
+                        s = _exact_incircle(P, rank, a, b, c, d, kc, ws)
+                else:
+                    s = incircle_wide(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[d, 0], P[d, 1])
+                    if s == 0:
+                        s = _cocircular(P, rank, a, b, c, d, kc, ws)
+                if s == UNKNOWN:
+                    s = _lookup(keys, vals, a, b, c, d)
         if s == UNKNOWN:
             if pmark[h] != call:
                 pmark[h] = call

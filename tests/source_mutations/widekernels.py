@@ -9,8 +9,8 @@ _TESTS = ("tests/test_widekernels.py",)
 MUTATIONS = (
     Mutation(
         "wide-filter-constant-too-small", _WIDE,
-        "math.frexp(ORIENT2D_A)",
-        "math.frexp(ORIENT2D_A / 3.0)",
+        "if abs(det) > ORIENT2D_A * (abs(lm) + abs(rm)):",
+        "if abs(det) > ORIENT2D_A / 3.0 * (abs(lm) + abs(rm)):",
         "the bound written as EPSILON times the permanent, forgetting the 3 of Shewchuk's (3 + 16 eps) eps",
         _TESTS),
     Mutation(
@@ -21,15 +21,15 @@ MUTATIONS = (
         _TESTS),
     Mutation(
         "wide-sum-alignment-off-by-one", _WIDE,
-        "s = am + math.ldexp(bm, -g)",
-        "s = am + math.ldexp(bm, 1 - g)",
+        "s = am + bm * _pow2(-g)",
+        "s = am + bm * _pow2(1 - g)",
         "the smaller addend shifted by one binade too few (exponents of frexp's [1/2, 1) "
         "confused with [1, 2))",
         _TESTS),
     Mutation(
         "wide-two-sum-alignment-off-by-one", _WIDE,
-        "b = math.ldexp(bm, -g)",
-        "b = math.ldexp(bm, -g - 1)",
+        "b = bm * _pow2(-g)",
+        "b = bm * _pow2(-g - 1)",
         "the exact path's two-sum aligns the smaller component one binade too far",
         _TESTS),
     Mutation(
@@ -53,8 +53,8 @@ MUTATIONS = (
         _TESTS),
     Mutation(
         "wide-overflowing-difference-not-rescaled", _WIDE,
-        "return m, np.int64(e) + 1",
-        "return m, np.int64(e)",
+        "return m, e + 1",
+        "return m, e",
         "a difference that overflows is halved but its exponent not restored",
         _TESTS),
 )
