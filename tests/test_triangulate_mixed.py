@@ -60,12 +60,17 @@ def test_issue19_mixed_exponents_never_leave_the_compiled_loops():
 
 
 def test_cocircular_ties_far_out_of_range_use_the_compiled_cofactor():
-    """A Pythagorean circle (with its centre) scaled by 2**900 and by 2**-1000: every
-    InCircle of four circle points is an exact zero, decided by the orient2d cofactor
-    of the perturbation, whose rows lie outside the compiled stages' range (orient2d's
-    range ends at 2**464).  Identical to dc, and no batch question."""
-    for scale in (2.0 ** 900, 2.0 ** -1000, 2.0 ** 1000):
-        pts = np.concatenate([pythagorean_circle(scale), [[0.0, 0.0]]])
+    """A Pythagorean circle scaled by 2**900, 2**1000 or 2**-1000, with its centre and a
+    cluster of points far smaller than the radius around it (so that no exact
+    power-of-two scaling brings the input into range): every InCircle of four circle
+    points is an exact zero, decided by the orient2d cofactor of the perturbation,
+    whose rows lie outside the compiled stages' range (orient2d's ends at 2**464, and
+    begins at 2**-390).  Identical to dc, and no batch question."""
+    rng = np.random.default_rng(6)
+    for scale, tiny in ((2.0 ** 900, -1000), (2.0 ** 1000, -1074), (2.0 ** -1000, -1074)):
+        cluster = np.ldexp(rng.uniform(1.0, 2.0, (60, 2)) * rng.choice([-1.0, 1.0], (60, 2)),
+                           rng.integers(tiny, tiny + 40, (60, 2)))
+        pts = np.concatenate([pythagorean_circle(scale), [[0.0, 0.0]], cluster])
         same_as_dc(pts)
         stats = build_stats(pts)
         assert stats["exact_questions"] == 0, (scale, stats)
