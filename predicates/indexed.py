@@ -7,9 +7,11 @@ signs as :func:`predicates.orient2d_signs` / :func:`predicates.incircle_signs`
 give on the gathered rows; only the route is shorter.  A compiled kernel (numba)
 reads the coordinates straight from the table and runs stage A, the float filter
 of ``vectorized.py`` operation for operation (same formula, same order, IEEE double
-without contraction, so the same bits and the same proof in ``bounds.py``); the
-rows it cannot decide go, gathered, to the ``*_signs`` function, which runs the
-later stages.  This is for callers that ask millions of questions about one table,
+without contraction, so the same bits and the same proof in ``bounds.py``); of the
+rows it cannot decide, those with a coordinate outside the adaptive stages'
+exponent range get their exact sign in compiled code too (``_widekernels``: a
+wide-exponent filter, wide expansions), the others go, gathered, to the ``*_signs``
+function, which runs the later stages.  This is for callers that ask millions of questions about one table,
 such as the vectorized triangulator, where gathering rows and re-validating them
 cost more than the filter itself.
 """
@@ -20,8 +22,9 @@ import numpy as np
 from numba import njit
 
 from ._validate import as_coordinate_array, first_nonfinite_row
-from .bounds import (INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS,
-                     ORIENT2D_A_SQUARED_4, UNDERFLOW_GUARD)
+from ._widekernels import incircle_wide, orient2d_wide
+from .bounds import (INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS, INCIRCLE_RANGE,
+                     ORIENT2D_A_SQUARED_4, ORIENT2D_RANGE, UNDERFLOW_GUARD)
 from .vectorized import incircle_signs, orient2d_signs
 
 __all__ = ["IndexedPoints"]
@@ -198,10 +201,58 @@ class IndexedPoints:
     def _finish(self, out, rows, later, undecided: int):
         """Fill the rows stage A left undecided (``undecided`` of them) from ``later`` (a ``*_signs``)."""
         if undecided:
+            # Rows with a coordinate outside the compiled adaptive stages' exponent range
+            # first, by the wide stages of _widekernels (compiled, exact for every finite
+            # double); the rest in batch, whose numpy stages beat the compiled scalar ones
+            # on rows inside the range (0.86 against 1.8 us per near-cocircular row).
             todo = np.flatnonzero(out == _UNDECIDED)
             P = self.points
-            out[todo] = later(*(P.take(arr.take(todo), axis=0) for arr in rows))
+            if len(rows) == 3:
+                _orient2d_wide_rows(P, *rows, todo, out, *_O2_RANGE)
+            else:
+                _incircle_wide_rows(P, *rows, todo, out, *_IC_RANGE)
+            todo = todo[out.take(todo) == _UNDECIDED]
+            if todo.size:
+                out[todo] = later(*(P.take(arr.take(todo), axis=0) for arr in rows))
         return out
+
+
+_O2_RANGE = (2.0 ** ORIENT2D_RANGE[0], 2.0 ** ORIENT2D_RANGE[1])
+_IC_RANGE = (2.0 ** INCIRCLE_RANGE[0], 2.0 ** INCIRCLE_RANGE[1])
+
+
+@njit(cache=True, inline="always")
+def _fits(v, low, high):
+    x = abs(v)
+    return (x < high) & ((x >= low) | (x == 0.0))
+
+
+@njit(cache=True)
+def _orient2d_wide_rows(P, a, b, c, todo, out, low, high):
+    """Rows ``todo`` with a coordinate outside [low, high) (and not 0): their exact sign
+    by ``_widekernels.orient2d_wide`` into ``out``; the others are left as they are."""
+    for k in range(todo.size):
+        i = todo[k]
+        ax, ay = P[a[i], 0], P[a[i], 1]
+        bx, by = P[b[i], 0], P[b[i], 1]
+        cx, cy = P[c[i], 0], P[c[i], 1]
+        if not (_fits(ax, low, high) & _fits(ay, low, high) & _fits(bx, low, high) & _fits(by, low, high)
+                & _fits(cx, low, high) & _fits(cy, low, high)):
+            out[i] = orient2d_wide(ax, ay, bx, by, cx, cy)
+
+
+@njit(cache=True)
+def _incircle_wide_rows(P, a, b, c, d, todo, out, low, high):
+    """As :func:`_orient2d_wide_rows`, for incircle (``_widekernels.incircle_wide``)."""
+    for k in range(todo.size):
+        i = todo[k]
+        ax, ay = P[a[i], 0], P[a[i], 1]
+        bx, by = P[b[i], 0], P[b[i], 1]
+        cx, cy = P[c[i], 0], P[c[i], 1]
+        dx, dy = P[d[i], 0], P[d[i], 1]
+        if not (_fits(ax, low, high) & _fits(ay, low, high) & _fits(bx, low, high) & _fits(by, low, high)
+                & _fits(cx, low, high) & _fits(cy, low, high) & _fits(dx, low, high) & _fits(dy, low, high)):
+            out[i] = incircle_wide(ax, ay, bx, by, cx, cy, dx, dy)
 
 
 # Stage A under public names, for compiled callers that ask one question at a time from
@@ -216,4 +267,4 @@ incircle_stage_a = _incircle_stage_a
 # compiled into them too (predicates.jitcache).
 from .jitcache import drop_stale_kernels  # noqa: E402
 
-drop_stale_kernels(globals(), ("predicates.bounds",))
+drop_stale_kernels(globals(), ("predicates.bounds", "predicates._widekernels", "predicates._kernels"))

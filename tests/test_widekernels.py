@@ -312,3 +312,20 @@ def test_the_wide_filter_decides_almost_every_mixed_exponent_row():
         block = np.ldexp(block, rng.integers(-1074, 1001, (2000, width)))
         decided = sum(FILTER[name](*row) != W.UNDECIDED for row in block.tolist())
         assert decided >= 1900, (name, decided)
+
+
+@pytest.mark.parametrize("name", ["orient2d", "incircle"])
+def test_indexed_points_use_the_wide_stages_out_of_range(name):
+    """``IndexedPoints`` answers its out-of-range rows with the wide stages (compiled):
+    the same signs as the oracle on a table mixing every exponent, subnormals and zeros."""
+    from predicates.indexed import IndexedPoints
+    rng = np.random.default_rng(4)
+    n = 300
+    table = np.ldexp(rng.uniform(1, 2, (n, 2)) * rng.choice([-1.0, 1.0], (n, 2)), rng.integers(-1074, 1001, (n, 2)))
+    table[:10] = 0.0
+    table[10:20] = TINY * rng.integers(-3, 4, (10, 2))
+    k = 3 if name == "orient2d" else 4
+    rows = [rng.integers(0, n, 1500) for _ in range(k)]
+    got = getattr(IndexedPoints(table), name)(*rows)
+    want = [ORACLE[name](*[c for r in rows for c in table[r[i]]]) for i in range(1500)]
+    assert got.tolist() == want

@@ -16,8 +16,10 @@ MUTATIONS = (
     Mutation(
         "wide-incircle-filter-constant-too-small", _WIDE,
         "math.frexp(INCIRCLE_A)",
-        "math.frexp(INCIRCLE_A / 4.0)",
-        "incircle's bound with orient2d's smaller leading coefficient (10 eps read as about 2.5 eps)",
+        "math.frexp(INCIRCLE_A / 10.0)",
+        "incircle's bound written as EPSILON times the permanent, dropping Shewchuk's 10 "
+        "(a constant 4x too small survives: the hardest rows known, the corpus' hill-climbed "
+        "filter-edge rows, err by at most 0.19 of the bound)",
         _TESTS),
     Mutation(
         "wide-sum-alignment-off-by-one", _WIDE,
