@@ -40,6 +40,7 @@ NOT_RUN = {
     "=== predicates (benchmarks/bench_predicates.py) ===": "a measured benchmark table",
     "[4] vectorized cliffs: CPU microseconds per row (time.process_time, best of 5), ratio against the same "
     "predicate's unit-scale rows (stages A/A2/B/exact)": "a measured benchmark table",
+    "predicate rows                   count compiled us python us  speedup agree": "a measured benchmark table",
 }
 
 
