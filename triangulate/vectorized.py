@@ -1,8 +1,8 @@
 """A vectorized exact Delaunay triangulator: insertion and flipping in rounds
 over whole arrays, in the manner of GPU algorithms (gDel2D, Qi, Cao and Tan
 2013), with compiled loops (``_vkernels``) doing the mesh work and every
-geometric decision an exact sign (``predicates.indexed``: its compiled stage A
-inside the loops, the rows it leaves to the exact stages in batch).
+geometric decision an exact sign (the compiled stages of ``predicates._kernels``
+and, outside their exponent range, ``predicates._widekernels``, inside the loops).
 
 Points are the distinct points in lexicographic rank order (``_common``);
 internally each is labelled by its position along a Hilbert curve of the ranks,
@@ -39,11 +39,13 @@ so that points near in the plane are near in memory.
    for triangle.  The uninserted points of rewritten triangles walk again from
    where they were.
 
-Every undecided row leaves the compiled loops: the loops write it to a question
-buffer, and the caller answers the buffer in one batch (``IndexedPoints`` and
+A row the compiled stages do not answer (since ``predicates._widekernels``, none
+that is finite; the batch path is kept for a zero cofactor, which is a bug, and a
+full table) leaves the compiled loops: the loops write it to a question buffer, and
+the caller answers the buffer in one batch (``IndexedPoints`` and
 ``perturbed_incircle_signs``) and stores the answers in a table the loops read
 (``_vkernels``: the answers of a row do not change, so a loop that waited simply
-runs again).  Between two batches of answers, work runs without Python round trips.
+runs again).
 
 Storage: triangle t has vertices ``F[3t:3t + 3]`` counterclockwise; its half-edge
 ``3t + i`` runs from ``F[3t + i]`` to ``F[3t + (i + 1) % 3]``, and ``W[3t + i]``
