@@ -118,7 +118,7 @@ _HALF_EXPONENT = np.int64(1022) << np.int64(52)     # the exponent field of [1/2
 _TWO_54 = 2.0 ** 54
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _frexp(x):
     """math.frexp of a finite double (m in [1/2, 1) or 0, x = m * 2**e), exact: the
     exponent field replaced by 1022's; a subnormal is first scaled by 2**54 (exact)."""
@@ -135,13 +135,13 @@ def _frexp(x):
     return m, field - np.int64(1022) - shift
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pow2(k):
     """2.0**k for an integer -1022 <= k <= 1023, exact (the bit pattern)."""
     return np.int64(np.int64(k + 1023) << np.int64(52)).view(np.float64)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wide(x):
     """The double x as a normalized wide number (m, e): exact (frexp), 0 for +-0.0."""
     if x == 0.0:
@@ -149,7 +149,7 @@ def _wide(x):
     return _frexp(x)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wdiff(a, b):
     """RN(a - b) of two finite doubles, wide (see the module docstring: the overflowing
     case is halved exactly)."""
@@ -162,7 +162,7 @@ def _wdiff(a, b):
     return _frexp(d)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wmul(am, ae, bm, be):
     """RN(a * b), wide and normalized."""
     p = am * bm
@@ -175,7 +175,7 @@ def _wmul(am, ae, bm, be):
     return p, e
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wadd(am, ae, bm, be):
     """RN(a + b), wide and normalized."""
     if bm == 0.0:
@@ -194,7 +194,7 @@ def _wadd(am, ae, bm, be):
     return m, ae + k
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wgreater(am, ae, bm, be):
     """a > b for nonnegative normalized wide numbers: exact."""
     if am == 0.0:
@@ -206,12 +206,12 @@ def _wgreater(am, ae, bm, be):
     return am > bm
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _magnitude(x, y):
     return max(abs(x), abs(y))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _sgn(x):
     return 1 if x > 0.0 else (-1 if x < 0.0 else 0)
 
@@ -336,7 +336,7 @@ def incircle_wide_filter(ax, ay, bx, by, cx, cy, dx, dy):
 
 # --------------------------------------------------------------------------- wide expansions
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wtwo_sum(am, ae, bm, be):
     """Wide two-sum: (x, y) with x = RN(a + b) and x + y = a + b exactly, both
     normalized (y may be 0).  Returns (xm, xe, ym, ye)."""
@@ -359,7 +359,7 @@ def _wtwo_sum(am, ae, bm, be):
     return xm, xe + ae, ym, ye + ae
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _wtwo_product(am, ae, bm, be):
     """Wide two-product (Dekker): (x, y) with x = RN(a * b), x + y = a * b exactly."""
     x = am * bm
@@ -450,7 +450,7 @@ def _compress(M, E, n):
     return top
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _expansion_sign(M, n):
     """The sign of a nonoverlapping expansion: that of its largest (last) component."""
     if n == 0:
@@ -458,7 +458,7 @@ def _expansion_sign(M, n):
     return _sgn(M[n - 1])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _exact_diff(a, b):
     """a - b exactly as two wide components (lo, hi): (lo_m, lo_e, hi_m, hi_e)."""
     am, ae = _wide(a)
