@@ -18,7 +18,8 @@ infinity gives an unspecified answer, never a hang).
 Each runs, in order, until one decides:
 1. the compiled stage A of ``_kernels`` in hardware doubles (valid for every finite
    input: its proof in ``bounds.py`` covers overflow and, with the guard, underflow);
-2. orient2d's stages B and C / incircle's small-integer test, inside their range;
+2. inside their exponent range, orient2d's stages B and C / incircle's small-integer
+   test and stages B-D (``_kernels``; incircle's need a workspace, allocated there);
 3. the **wide filter**: Shewchuk's stage-A determinant and error bound evaluated in a
    *wide* format, a double significand ``m`` (|m| in [1/2, 1), or m = 0) and an int64
    exponent ``e`` (value m * 2**e), in which nothing overflows or underflows;
@@ -92,9 +93,10 @@ from .bounds import INCIRCLE_A, INCIRCLE_RANGE, ORIENT2D_A, ORIENT2D_B, ORIENT2D
 from .bounds import SPLITTER as _SPLIT
 from .bounds import UNDERFLOW_GUARD, INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS
 from .bounds import ORIENT2D_A_SQUARED_4
-from ._kernels import UNDECIDED, incircle_small, incircle_stage_a, orient2d_bc, orient2d_stage_a
+from ._kernels import (UNDECIDED, WORKSPACE, constants, incircle_adapt, incircle_stage_a, orient2d_bc,
+                       orient2d_stage_a)
 
-__all__ = ["orient2d_sign_any", "incircle_sign_any", "orient2d_wide", "incircle_wide",
+__all__ = ["orient2d_sign_any", "incircle_sign_any", "orient2d_wide", "incircle_wide", "fits",
            "orient2d_wide_filter", "incircle_wide_filter",
            "orient2d_wide_exact", "incircle_wide_exact", "UNDECIDED"]
 
@@ -105,6 +107,16 @@ _O2_LOW, _O2_HIGH = 2.0 ** ORIENT2D_RANGE[0], 2.0 ** ORIENT2D_RANGE[1]
 _IC_LOW, _IC_HIGH = 2.0 ** INCIRCLE_RANGE[0], 2.0 ** INCIRCLE_RANGE[1]
 _GUARD2, _GUARD1 = 2.0 * UNDERFLOW_GUARD, UNDERFLOW_GUARD
 _SHIFT_LIMIT = 60          # beyond this exponent gap the smaller addend is below half an ulp
+_KC = constants()          # _kernels' bounds array, for its adaptive incircle inside the range
+
+
+@njit(cache=True)
+def fits(v, low, high):
+    """|v| in [low, high) or v = 0 (a coordinate inside a stage range of ``bounds.py``),
+    without branches: the per-coordinate branches of ``_kernels``' range tests
+    mispredict on mixed-exponent rows."""
+    x = abs(v)
+    return (x < high) & ((x >= low) | (x == 0.0))
 
 
 # --------------------------------------------------------------------------- wide numbers
@@ -470,11 +482,14 @@ def _exact_diff(a, b):
 @njit(cache=True)
 def _product_into(M, E, n, A, AE, an, B, BE, bn, negate):
     """M[:n] + (or -) the product of expansions A[:an] and B[:bn]; returns the length.
-    M, E need room for n + 2 an bn components."""
+    M, E need room for n + 2 an bn components.  The accumulator is compressed after
+    each component of A (same value, still nonoverlapping), so that the components
+    grown in later meet a short expansion."""
     for i in range(an):
         am = -A[i] if negate else A[i]
         for j in range(bn):
             n = _add_product(M, E, n, am, AE[i], B[j], BE[j])
+        n = _compress(M, E, n)
     return n
 
 
@@ -595,16 +610,21 @@ def orient2d_sign_any(ax, ay, bx, by, cx, cy):
 @njit(cache=True, nogil=True)
 def incircle_sign_any(ax, ay, bx, by, cx, cy, dx, dy):
     """The exact sign (+1, 0, -1) of incircle(a, b, c, d) for every finite double
-    (positive iff d lies inside the circle through counterclockwise a, b, c): stage A,
-    the small-integer test inside its range, the wide filter, the wide exact path.
-    Scalars only."""
+    (positive iff d lies inside the circle through counterclockwise a, b, c): stage A;
+    inside the stages' range the small-integer test and stages B-D of ``_kernels``;
+    outside it the wide filter, the wide exact path.  Scalars only."""
     s = incircle_stage_a(ax, ay, bx, by, cx, cy, dx, dy, INCIRCLE_A_LIFTS, _GUARD2, _GUARD1,
                          INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS)
     if s != UNDECIDED:
         return s
-    s = incircle_small(ax, ay, bx, by, cx, cy, dx, dy, _IC_LOW, _IC_HIGH)
-    if s != UNDECIDED:
-        return s
+    low = _IC_LOW
+    high = _IC_HIGH
+    if (fits(ax, low, high) & fits(ay, low, high) & fits(bx, low, high) & fits(by, low, high)
+            & fits(cx, low, high) & fits(cy, low, high) & fits(dx, low, high) & fits(dy, low, high)):
+        # inside the range the adaptive stages (small integers first) are exact, and on
+        # near-cocircular rows several times faster than the wide expansions (1.6 against
+        # 11 us); a workspace costs a heap allocation, untouched beyond what they use
+        return incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, _KC, np.empty(WORKSPACE))
     return incircle_wide(ax, ay, bx, by, cx, cy, dx, dy)
 
 

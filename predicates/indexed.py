@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from ._validate import as_coordinate_array, first_nonfinite_row
+from ._widekernels import fits as _fits
 from ._widekernels import incircle_wide, orient2d_wide
 from .bounds import (INCIRCLE_A_LIFTS, INCIRCLE_GUARD_FREE_BOUND, INCIRCLE_GUARD_FREE_LIFTS, INCIRCLE_RANGE,
                      ORIENT2D_A_SQUARED_4, ORIENT2D_RANGE, UNDERFLOW_GUARD)
@@ -219,12 +220,6 @@ class IndexedPoints:
 
 _O2_RANGE = (2.0 ** ORIENT2D_RANGE[0], 2.0 ** ORIENT2D_RANGE[1])
 _IC_RANGE = (2.0 ** INCIRCLE_RANGE[0], 2.0 ** INCIRCLE_RANGE[1])
-
-
-@njit(cache=True, inline="always")
-def _fits(v, low, high):
-    x = abs(v)
-    return (x < high) & ((x >= low) | (x == 0.0))
 
 
 @njit(cache=True)

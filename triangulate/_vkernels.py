@@ -45,6 +45,7 @@ from numba import njit, prange
 from predicates._kernels import (IC_HIGH, IC_LOW, O2_B, O2_C, O2_HIGH, O2_LOW, RESULT, SPLITTER, WORKSPACE,
                                  incircle_adapt, incircle_small, incircle_stage_a, orient2d_adapt, orient2d_bc,
                                  orient2d_stage_a)
+from predicates._widekernels import fits as _fits
 from predicates._widekernels import incircle_wide, orient2d_wide
 
 UNKNOWN = 2           # stage A's mark for an undecided row, and "no answer stored"
@@ -221,14 +222,6 @@ def _ask(qrows, qn, a, b, c, d):
         qrows[2, k] = c
         qrows[3, k] = d
         qn[0] = k + 1
-
-
-@njit(cache=True, inline="always")
-def _fits(v, low, high):
-    """|v| in [low, high) or v = 0, without branches (the range tests of ``_kernels``
-    branch per coordinate, which mispredicts on mixed-exponent rows)."""
-    x = abs(v)
-    return (x < high) & ((x >= low) | (x == 0.0))
 
 
 @njit(cache=True, inline="always")
