@@ -87,3 +87,15 @@ def test_collinear_runs_at_every_scale():
     pts = np.concatenate([line, other, off])
     same_as_dc(pts)
     assert build_stats(pts)["exact_questions"] == 0
+
+
+def test_mixed_exponents_in_threaded_walks(monkeypatch):
+    """The walks of large batches run in two threads without the GIL (``walk_part``): the
+    wide kernels are called there too, and the result is still dc's."""
+    points = mixed_points(8000, 12)
+    ref = same_as_dc(points)
+    monkeypatch.setattr(vectorized, "_THREADS", 2)
+    monkeypatch.setattr(vectorized, "_THREADED_WALKS", 1024)
+    tri = triangulate.delaunay(points, method="vectorized", seed=3)
+    assert np.array_equal(tri.triangles, ref.triangles) and np.array_equal(tri.hull, ref.hull)
+    assert build_stats(points)["exact_questions"] == 0

@@ -1,10 +1,13 @@
-"""Planted bugs in the wide-exponent kernels (``predicates/_widekernels.py``): the
-filter's constant and alignment, the exact path's two-sum, zero elimination and sign."""
+"""Planted bugs in the wide-exponent kernels (``predicates/_widekernels.py``: the
+filter's constant and alignment, the exact path's two-sum, zero elimination and sign)
+and in their use by the vectorized triangulator's loops (``triangulate/_vkernels.py``)."""
 
 from . import Mutation
 
 _WIDE = "predicates/_widekernels.py"
 _TESTS = ("tests/test_widekernels.py",)
+_VK = "triangulate/_vkernels.py"
+_MESH_TESTS = ("tests/test_triangulate_mixed.py",)
 
 MUTATIONS = (
     Mutation(
@@ -59,4 +62,22 @@ MUTATIONS = (
         "return m, e",
         "a difference that overflows is halved but its exponent not restored",
         _TESTS),
+    Mutation(
+        "vkernels-wide-zero-without-perturbation", _VK,
+        "                    s = incircle_wide(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[d, 0], P[d, 1])\n"
+        "                    if s == 0:\n"
+        "                        s = _cocircular(P, rank, a, b, c, d, kc, ws)\n",
+        "                    s = incircle_wide(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[d, 0], P[d, 1])\n",
+        "an exact zero of the out-of-range InCircle taken as 'do not flip' instead of the "
+        "perturbation's cofactor: cocircular ties far from unit scale break differently from dc",
+        _MESH_TESTS),
+    Mutation(
+        "vkernels-out-of-range-orient-left-to-the-batch", _VK,
+        "            return s\n    return orient2d_wide(ax, ay, bx, by, cx, cy)\n\n\n@njit(cache=True, inline=\"always\")\n"
+        "def _orient_bc",
+        "            return s\n    return _lookup(keys, vals, a, b, c, -1)\n\n\n@njit(cache=True, inline=\"always\")\n"
+        "def _orient_bc",
+        "the walks' out-of-range orientations left to the table and the batch path, as before: "
+        "right answers, but the round trips issue 19 measured (48 s at 1e5)",
+        _MESH_TESTS),
 )
