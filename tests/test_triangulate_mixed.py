@@ -54,9 +54,11 @@ def test_mixed_exponents_identical_to_dc_with_many_small_batches(monkeypatch):
 
 def test_issue19_mixed_exponents_never_leave_the_compiled_loops():
     """Regression: before the wide kernels, 1500 such points sent about 80,000 questions
-    in hundreds of batches to the Python/numpy exact path; now none."""
+    in hundreds of batches to the Python/numpy exact path; now none, and no row even
+    waits for the kernels' own answer pass: each is decided where it is asked."""
     stats = build_stats(mixed_points(1500, 4))
     assert stats["exact_questions"] == 0 and stats["exact_batches"] == 0, stats
+    assert stats["compiled_answers"] == 0, stats
 
 
 def test_cocircular_ties_far_out_of_range_use_the_compiled_cofactor():

@@ -77,7 +77,7 @@ MUTATIONS = (
         "def _orient_bc",
         "            return s\n    return _lookup(keys, vals, a, b, c, -1)\n\n\n@njit(cache=True, inline=\"always\")\n"
         "def _orient_bc",
-        "the walks' out-of-range orientations left to the table and the batch path, as before: "
-        "right answers, but the round trips issue 19 measured (48 s at 1e5)",
+        "the walks' out-of-range orientations left to the table, as before: right answers (the "
+        "answer pass decides them), but every such walk pauses and runs again",
         _MESH_TESTS),
 )
