@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import dc, incremental, vectorized
+from . import dc, dckernel, incremental, vectorized
 from ._common import Triangulation, all_collinear, canonical_triangles, degenerate_result, prepare, \
     rotate_hull
 
-METHODS = ("dc", "incremental", "vectorized")
+METHODS = ("dc", "incremental", "vectorized", "compiled")
 AUTO_VECTORIZED_MIN = 4096   # distinct points from which "auto" picks "vectorized" (measured faster than dc)
 
 
@@ -56,12 +56,14 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
     if all_collinear(prep.ranked[:, 0], prep.ranked[:, 1]):
         return degenerate_result(prep, method)
     if method == "dc":
-        frame_keys = _quarter_turn_ranks(prep.xs, prep.ys)
+        frame_keys = quarter_turn_ranks(prep.ranked).tolist()
         mesh, hull_edge = dc.build(prep.xs, prep.ys, frame_keys)
         ranked, hull = dc.extract(mesh, hull_edge)
     elif method == "incremental":
         vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
         ranked, hull = incremental.extract(vert, twin, inf)
+    elif method == "compiled":
+        ranked, hull = dckernel.build(prep.ranked, quarter_turn_ranks(prep.ranked))
     else:
         verts, twins, _ = vectorized.build(prep.ranked, seed=seed)
         ranked, hull = vectorized.extract(verts, twins)
@@ -78,10 +80,17 @@ def _is_3d(points) -> bool:
     return len(shape) == 2 and shape[1] == 3
 
 
-def _quarter_turn_ranks(xs: list, ys: list) -> list:
-    """Rank of each point in the order (y, -x): lexicographic order after a quarter turn
-    (x, y) -> (y, -x), the frame of the divide and conquer's horizontal cuts."""
-    order = np.lexsort((-np.asarray(xs), np.asarray(ys)))
+def quarter_turn_ranks(ranked: np.ndarray) -> np.ndarray:
+    """Rank (int64) of each of the distinct, lexicographically sorted points ``ranked``
+    in the order (y, -x): lexicographic order after a quarter turn (x, y) -> (y, -x),
+    the frame of the divide and conquer's horizontal cuts."""
+    order = np.lexsort((-ranked[:, 0], ranked[:, 1]))
     ranks = np.empty(len(order), dtype=np.int64)
     ranks[order] = np.arange(len(order))
-    return ranks.tolist()
+    return ranks
+
+
+def _quarter_turn_ranks(xs: list, ys: list) -> list:
+    """:func:`quarter_turn_ranks` of coordinate lists, as a list (``dc.build``'s input)."""
+    return quarter_turn_ranks(np.column_stack([np.asarray(xs, dtype=np.float64),
+                                               np.asarray(ys, dtype=np.float64)])).tolist()
