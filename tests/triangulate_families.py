@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-__all__ = ["FAMILIES", "TRIANGLE_UNSAFE", "family_points"]
+__all__ = ["FAMILIES", "TRIANGLE_UNSAFE", "WIDE_FAMILIES", "family_points"]
 
 
 def _uniform(rng, n):
@@ -158,6 +158,14 @@ def _huge(rng, n):
     return rng.uniform(-1.0, 1.0, (n, 2)) * 1.7e308
 
 
+def _mixed_exponents(rng, n):
+    """Mantissa uniform in [1, 2), random sign, binary exponent uniform in [-1074, 1000]
+    per coordinate: no power of two brings such a set into the compiled stages' range."""
+    mantissa = 1.0 + rng.random((n, 2))
+    sign = np.where(rng.random((n, 2)) < 0.5, -1.0, 1.0)
+    return np.ldexp(sign * mantissa, rng.integers(-1074, 1001, size=(n, 2)))
+
+
 _GENERATORS = {
     "uniform": _uniform,
     "parabola": _parabola,
@@ -185,14 +193,18 @@ _GENERATORS = {
 
 FAMILIES = tuple(_GENERATORS)
 TRIANGLE_UNSAFE = frozenset({"huge"})
+# Families kept out of FAMILIES (the suites parametrized over it would take minutes):
+# ``family_points`` draws them all the same.
+WIDE_FAMILIES = ("mixed exponents",)
+_GENERATORS["mixed exponents"] = _mixed_exponents
 
 
 def family_points(name: str, n: int, seed: int = 0) -> np.ndarray:
-    """About ``n`` points (float64 (m, 2)) of family ``name`` (one of ``FAMILIES``),
+    """About ``n`` points (float64 (m, 2)) of family ``name`` (one of ``FAMILIES`` or ``WIDE_FAMILIES``),
     deterministic for a given ``seed``.  Raises ``ValueError`` for an unknown name or
     ``n < 8``."""
     if name not in _GENERATORS:
-        raise ValueError(f"family_points(): argument name must be one of {', '.join(FAMILIES)}, got {name!r}")
+        raise ValueError(f"family_points(): argument name must be one of {', '.join(_GENERATORS)}, got {name!r}")
     if n < 8:
         raise ValueError(f"family_points(): argument n must be at least 8, got {n}")
     return np.ascontiguousarray(_GENERATORS[name](np.random.default_rng(seed), int(n)), dtype=np.float64)

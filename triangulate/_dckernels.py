@@ -44,12 +44,17 @@ UNKNOWN = UNDECIDED
 
 # --------------------------------------------------------------------------- the exact seam
 
+SEAM_CALLS = [0, 0]     # rows answered through the seam: orient2d, incircle (tests read it)
+
+
 def _python_orient(ax, ay, bx, by, cx, cy) -> int:
+    SEAM_CALLS[0] += 1
     value = predicates.orient2d(ax, ay, bx, by, cx, cy)
     return 1 if value > 0 else (-1 if value < 0 else 0)
 
 
 def _python_incircle(a, b, c, d, ax, ay, bx, by, cx, cy, dx, dy) -> int:
+    SEAM_CALLS[1] += 1
     # the ranks index the coordinates, so the perturbation sees the true ranks
     return incircle_sign(a, b, c, d, {a: ax, b: bx, c: cx, d: dx}, {a: ay, b: by, c: cy, d: dy})
 

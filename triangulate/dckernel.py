@@ -11,19 +11,30 @@ edge arrays (each half its own allocation range and free list), solved by two th
 calling the nogil kernel; the root merge then runs in one thread on the joined
 allocators.  The merge only reads the halves' meshes, so the result is the
 single-threaded one.
+
+Scaling: the compiled stages are exact while every nonzero |coordinate| lies in
+``bounds.INCIRCLE_RANGE``; rows outside it take the slow exact seam.  When a whole
+point set lies outside but its exponents span less than that range (subnormal or
+near-overflow inputs), :func:`in_range_scaling` multiplies every coordinate by one
+power of two, checked exact (it is undone bit for bit).  orient2d and incircle are
+homogeneous (degrees 2 and 4), so a positive factor keeps every sign, and a monotone
+exact map keeps the lexicographic ranks (hence the perturbation): the same
+triangulation, decided by the same exact signs.
 """
 
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 
 import numpy as np
 
+from predicates import bounds
 from predicates._kernels import constants, workspace
 
 from . import _dckernels as K
 
-__all__ = ["build", "THREADED_MIN"]
+__all__ = ["build", "build_mesh", "in_range_scaling", "Mesh", "THREADED_MIN"]
 
 THREADED_MIN = 1 << 15     # distinct points from which the root's halves run in two threads
 
@@ -37,8 +48,29 @@ def build(ranked: np.ndarray, frame_keys: np.ndarray, *, threaded_min: int | Non
     Returns ``(triangles, hull)``: int64 (m, 3) rank triangles, counterclockwise, and
     the counterclockwise hull as a list of ranks (collinear boundary points included),
     as ``dc.extract`` gives them up to the order of rows and the hull's start.
+    Raises ``ValueError`` for fewer than three points.
     """
-    P = np.ascontiguousarray(ranked, dtype=np.float64)
+    mesh = build_mesh(ranked, frame_keys, threaded_min=threaded_min)
+    triangles, hull = K.extract(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge)
+    return triangles, hull.tolist()
+
+
+@dataclass
+class Mesh:
+    """The quad-edge arrays of a build (``_dckernels``' layout; unused and deleted edges
+    have ``org == -1``), the counterclockwise hull edge out of rank 0, and ``perm``, the
+    ranks in the recursion's order (``dc.cut_order``'s arrangement)."""
+
+    org: np.ndarray
+    onext: np.ndarray
+    oprev: np.ndarray
+    hull_edge: int
+    perm: np.ndarray
+
+
+def build_mesh(ranked: np.ndarray, frame_keys: np.ndarray, *, threaded_min: int | None = None) -> Mesh:
+    """The mesh that :func:`build` extracts its result from (same arguments)."""
+    P = in_range_scaling(np.ascontiguousarray(ranked, dtype=np.float64))
     n = len(P)
     if n < 3:
         raise ValueError("dckernel.build() needs at least three distinct points")
@@ -80,5 +112,28 @@ def build(ranked: np.ndarray, frame_keys: np.ndarray, *, threaded_min: int | Non
     else:
         alloc = np.array([-1, 0, size], dtype=np.int64)
         hull_edge, _ = K.solve(0, n, 0, perm, P, K2, org, onext, oprev, alloc, kc, workspace())
-    triangles, hull = K.extract(org, onext, oprev, hull_edge)
-    return triangles, hull.tolist()
+    return Mesh(org, onext, oprev, int(hull_edge), perm)
+
+
+def in_range_scaling(points: np.ndarray) -> np.ndarray:
+    """``points`` (float64 (n, 2)) times a power of two 2**k that brings every nonzero
+    |coordinate| into ``bounds.INCIRCLE_RANGE`` (``[2**low, 2**high)``), when one exists
+    and the product is exact (checked: dividing again gives the same bits); else
+    ``points`` itself.  k = 0 whenever the points already lie in the range."""
+    low, high = bounds.INCIRCLE_RANGE
+    magnitude = np.abs(points)
+    top = float(magnitude.max()) if magnitude.size else 0.0
+    if top == 0.0:
+        return points
+    bottom = float(magnitude[magnitude > 0].min())
+    e_top = np.frexp(top)[1]           # top < 2**e_top
+    e_bottom = np.frexp(bottom)[1] - 1  # bottom >= 2**e_bottom
+    # need e_bottom + k >= low and e_top + k <= high
+    k_min, k_max = low - e_bottom, high - e_top
+    if k_min > k_max or (k_min <= 0 <= k_max):
+        return points
+    k = k_min if k_min > 0 else k_max
+    scaled = np.ldexp(points, k)
+    if not np.isfinite(scaled).all() or not np.array_equal(np.ldexp(scaled, -k), points):
+        return points
+    return scaled
