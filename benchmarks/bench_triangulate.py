@@ -26,16 +26,19 @@ Run ``python benchmarks/bench_triangulate.py`` (1e5 points, 3 repeats) or
 
 ``--families`` runs the table of issue 19 instead: every point family of
 ``tests/triangulate_families.py`` (the same generators the tests use) at each of
-``--sizes`` (default 1e5 and 1e6), ``method="vectorized"`` (the default builder)
-against Triangle, ``dc`` and scipy, the load printed before and after.  Vectorized
-and Triangle: best of ``--repeat`` (default 2) in this process.  dc and scipy run in
-a child process each (best of 2 at 1e5, one run above; a child stopped after
-``--limit`` seconds, default 120, is reported as such: scipy takes minutes on
-collinear hull runs and rounded circles); dc's triangles are compared with the
-vectorized ones.  Triangle is not run on near-overflow input (it crashes or runs out
-of memory there).  The verdict per row: within 3x Triangle and never slower than
-dc (issue 19).  Then a profile of the worst row.  The whole table takes about half
-an hour on the loaded 2-core machine.
+``--sizes`` (default 1e5 and 1e6), the default method ("ours": ``method="auto"``,
+which is ``"compiled"`` there) against Triangle, ``dc`` and scipy, the load printed
+before and after.  Ours and Triangle: best of ``--repeat`` (default 2), interleaved in
+this process.  dc and scipy run in a child process each (best of 2 at 1e5, one run
+above; a child stopped after ``--limit`` seconds, default 120, is reported as such: dc
+takes about 47 s on 1e6 points, scipy minutes on collinear hull runs and rounded
+circles); dc's triangles are compared with ours, or, where dc was stopped, the
+vectorized builder's (marked "(vs vec)").  Triangle is not run on near-overflow input
+(it crashes or runs out of memory there).  The verdict per row: within 3x Triangle and
+never slower than dc (issue 19).  Then the mixed-exponent family (``WIDE_FAMILIES``)
+in a child, as a ratio to uniform at the same size (target: at most 10x), the uniform
+target at the largest size (at most 1.0x Triangle, both cores), and the phases of the
+worst row.  ``--uniform`` prints that uniform row alone (``--points``, ``--repeat``).
 
 ``--vectorized`` runs the table of issue 11 instead: ``method="vectorized"``
 against ``dc``, scipy and Triangle on 1e4, 1e5 and 1e6 uniform points, a 1e5-point
@@ -106,6 +109,7 @@ BUILDERS = {
     "triangulate dc": _ours("dc"),
     "triangulate incremental": _ours("incremental"),
     "triangulate vectorized": _ours("vectorized"),
+    "triangulate compiled": _ours("compiled"),
     "dylaunator": _dylaunator,
     "Triangle": _triangle,
     "scipy.spatial.Delaunay": _scipy,
@@ -374,23 +378,25 @@ def growth_table(sizes, seed) -> str:
 # --------------------------------------------------------------------------- issue 19
 
 def _timed_child(builder, family, n, seed, repeat, limit, out_path):
-    """Best seconds of ``repeat`` runs of ``builder`` ("dc" or "scipy") on a family in a
-    child process, stopped after ``limit`` seconds: (seconds or None, why).  dc's
-    triangles are saved to ``out_path``."""
+    """Best seconds of ``repeat`` runs of ``builder`` (a method of ``triangulate.delaunay``,
+    or "scipy") on a family in a child process, stopped after ``limit`` seconds:
+    (seconds or None, why).  Our triangles are saved to ``out_path``."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     code = (f"import sys, time, numpy as np\n"
-            f"sys.path[:0] = {[os.path.dirname(os.path.dirname(os.path.abspath(__file__))), os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'tests')]!r}\n"
+            f"sys.path[:0] = {[root, os.path.join(root, 'tests')]!r}\n"
             f"from triangulate_families import family_points\n"
             f"P = family_points({family!r}, {n}, {seed})\n"
             f"import triangulate\n"
             f"from scipy.spatial import Delaunay\n"
-            f"triangulate.delaunay(P[:50], method='dc')\n"
+            f"ours = {builder!r} != 'scipy'\n"
+            f"if ours: triangulate.delaunay(P[:50], method={builder!r})\n"
             f"best = float('inf')\n"
             f"for _ in range({repeat}):\n"
             f"    t = time.perf_counter()\n"
-            f"    r = triangulate.delaunay(P, method='dc').triangles if {builder!r} == 'dc' else Delaunay(P).simplices\n"
+            f"    r = triangulate.delaunay(P, method={builder!r}).triangles if ours else Delaunay(P).simplices\n"
             f"    best = min(best, time.perf_counter() - t)\n"
             f"    print(best, flush=True)\n"
-            f"if {builder!r} == 'dc': np.save({out_path!r}, r)\n")
+            f"if ours: np.save({out_path!r}, r)\n")
     try:
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=limit)
     except subprocess.TimeoutExpired as exc:
@@ -401,20 +407,28 @@ def _timed_child(builder, family, n, seed, repeat, limit, out_path):
     return float(out.stdout.split()[-1]), ""
 
 
+def _load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def families_table(sizes, repeat, seed, limit) -> tuple[str, bool]:
-    """The issue-19 table: every family and size, vectorized against Triangle, dc and
-    scipy; returns (text, every row within target)."""
+    """The issue-19 table: every family and size, the default method ("ours") against
+    Triangle, dc and scipy, then the mixed-exponent family against uniform and the
+    uniform target on both cores; returns (text, every row within target)."""
     import tempfile
-    lines = [f"issue 19: every point family, method='vectorized' against Triangle, dc and scipy "
-             f"(seed {seed}; vectorized and Triangle best of {repeat} in this process, dc and scipy in a child "
-             f"each, best of {repeat} at 1e5 and of 1 above, stopped after {limit:.0f} s)",
-             f"load before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}",
-             f"{'family':<22}{'points':>9}{'vectorized':>11}{'Triangle':>10}{'x Tri':>7}{'dc':>9}{'x dc':>7}"
-             f"{'scipy':>9}  same as dc  verdict", "-" * 108]
+    from triangulate_families import WIDE_FAMILIES
+    default = triangulate.delaunay(np.random.default_rng(0).random((50_000, 2))).method   # kernels loaded
+    lines = [f"issue 19: every point family, the default method (ours: {default!r} at these sizes) against "
+             f"Triangle, dc and scipy (seed {seed}; ours and Triangle best of {repeat}, interleaved in this "
+             f"process; dc and scipy in a child each, best of {repeat} at 1e5 and of 1 above, stopped after "
+             f"{limit:.0f} s)",
+             f"load before: {_load()}",
+             f"{'family':<22}{'points':>9}{'ours':>9}{'Triangle':>10}{'x Tri':>7}{'dc':>9}{'x dc':>7}"
+             f"{'scipy':>9}  {'same as dc':<16}verdict", "-" * 112]
     worst = None
     met = True
     notes = set()
-    _ours("vectorized")(np.random.default_rng(0).random((5000, 2)))      # compiled kernels loaded
+    uniform = {}
     with tempfile.TemporaryDirectory() as tmp:
         for n in sizes:
             for family in FAMILIES:
@@ -422,23 +436,30 @@ def families_table(sizes, repeat, seed, limit) -> tuple[str, bool]:
                 vec = tri = float("inf")
                 for _ in range(repeat):
                     start = time.perf_counter()
-                    ours = triangulate.delaunay(points, method="vectorized")
+                    ours = triangulate.delaunay(points)
                     vec = min(vec, time.perf_counter() - start)
                     if family not in TRIANGLE_UNSAFE:
                         start = time.perf_counter()
                         _triangle(points)
                         tri = min(tri, time.perf_counter() - start)
+                if family == "uniform":
+                    uniform[n] = (vec, tri)
                 child_repeat = repeat if n <= 100_000 else 1
                 out_path = os.path.join(tmp, "dc.npy")
+                if os.path.exists(out_path):
+                    os.remove(out_path)
                 dc, dc_note = _timed_child("dc", family, n, seed, child_repeat, limit, out_path)
                 sp, sp_note = _timed_child("scipy", family, n, seed, child_repeat, limit, out_path + ".unused")
                 same = "-"
-                if dc is not None and not dc_note:
+                if os.path.exists(out_path):
                     same = "yes" if np.array_equal(np.load(out_path), ours.triangles) else "NO"
+                elif ours.method != "vectorized":
+                    other = triangulate.delaunay(points, method="vectorized")
+                    same = ("yes" if np.array_equal(other.triangles, ours.triangles) else "NO") + " (vs vec)"
                 ratio = vec / tri if family not in TRIANGLE_UNSAFE else float("nan")
                 ok_tri = family in TRIANGLE_UNSAFE or ratio <= 3.0
                 ok_dc = dc is None or vec <= dc
-                verdict = "met" if (ok_tri and ok_dc and same != "NO") else "MISSED"
+                verdict = "met" if (ok_tri and ok_dc and not same.startswith("NO")) else "MISSED"
                 met &= verdict == "met"
                 tri_text = f"{tri:>10.3f}" if family not in TRIANGLE_UNSAFE else f"{'(crash)':>10}"
                 ratio_text = f"{ratio:>7.2f}" if family not in TRIANGLE_UNSAFE else f"{'-':>7}"
@@ -447,19 +468,74 @@ def families_table(sizes, repeat, seed, limit) -> tuple[str, bool]:
                 for note in (dc_note and f"dc: {dc_note}", sp_note and f"scipy: {sp_note}"):
                     if note:
                         notes.add(f"{family} {n}: {note}")
-                lines.append(f"{family:<22}{len(points):>9}{vec:>11.3f}{tri_text}{ratio_text}{dc_text}"
-                             f"{(vec / dc if dc else float('nan')):>7.2f}{sp_text}  {same:<10}  {verdict}")
+                lines.append(f"{family:<22}{len(points):>9}{vec:>9.3f}{tri_text}{ratio_text}{dc_text}"
+                             f"{(vec / dc if dc else float('nan')):>7.2f}{sp_text}  {same:<16}{verdict}")
                 if family not in TRIANGLE_UNSAFE and (worst is None or ratio > worst[0]):
                     worst = (ratio, family, n, points)
                 print(lines[-1], flush=True)
-    lines.append("-" * 108)
-    lines.append(f"load after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        lines.append("-" * 112)
+        for family in WIDE_FAMILIES:
+            for n in sizes:
+                wide, note = _timed_child(default, family, n, seed, 1, limit, os.path.join(tmp, "wide.npy"))
+                base = uniform.get(n, (float("nan"),))[0]
+                text = (f"{wide:.2f} s, {wide / base:.1f}x uniform ({base:.3f} s)" if wide is not None
+                        else f">{limit:.0f} s ({note})")
+                ok = wide is not None and wide <= 10 * base
+                lines.append(f"{family} {n} (ours, a child process, 1 run): {text}; target at most 10x uniform: "
+                             f"{'met' if ok else 'MISSED'}")
+                print(lines[-1], flush=True)
+    if uniform:
+        n = max(uniform)
+        vec, tri = uniform[n]
+        ok = vec <= tri
+        met &= ok
+        lines.append(f"uniform {n} on both cores, at most 1.0x Triangle: {'met' if ok else 'MISSED'} "
+                     f"({vec:.3f} s vs {tri:.3f} s, {vec / tri:.2f}x)")
+    lines.append(f"load after: {_load()}")
     lines += sorted(notes)
     lines.append("Triangle is not run on 'huge' (coordinates near 1.7e308: it segfaults or runs out of memory)")
+    lines.append("same as dc: dc's triangles equal ours; '(vs vec)': dc was stopped, compared with vectorized")
     if worst is not None:
         lines.append(f"profile of the worst row ({worst[1]} {worst[2]}, {worst[0]:.2f}x Triangle):")
-        lines.append(_profile_line(worst[3]))
+        lines.append(_phase_line(worst[3]))
     return "\n".join(lines), met
+
+
+def _phase_line(points) -> str:
+    """Seconds of each phase of one default build of ``points``: prepare, quarter-turn
+    ranks, the kernel, canonical output."""
+    from triangulate import _api, _common, dckernel
+    start = time.perf_counter()
+    prep = _common.prepare(points, "delaunay")
+    t_prep = time.perf_counter()
+    keys = _api.quarter_turn_ranks(prep.ranked)
+    t_keys = time.perf_counter()
+    ranked, hull = dckernel.build(prep.ranked, keys)
+    t_build = time.perf_counter()
+    _common.canonical_triangles(ranked, prep.original)
+    t_out = time.perf_counter()
+    return (f"  prepare {t_prep - start:.3f} s, quarter-turn ranks {t_keys - t_prep:.3f} s, "
+            f"compiled build and extraction {t_build - t_keys:.3f} s, canonical triangles {t_out - t_build:.3f} s")
+
+
+def uniform_table(n, repeat, seed) -> str:
+    """The default method against Triangle on ``n`` uniform points, best of ``repeat``
+    interleaved runs, with the load: issue 19's target of at most 1.0x on both cores."""
+    points = _points(n, seed)
+    triangulate.delaunay(points[:50_000])
+    ours = tri = float("inf")
+    before = _load()
+    for _ in range(repeat):
+        start = time.perf_counter()
+        method = triangulate.delaunay(points).method
+        ours = min(ours, time.perf_counter() - start)
+        start = time.perf_counter()
+        _triangle(points)
+        tri = min(tri, time.perf_counter() - start)
+    verdict = "met" if ours <= tri else "MISSED"
+    return (f"uniform {n} (seed {seed}), best of {repeat} interleaved; load before {before}, after {_load()}\n"
+            f"ours ({method}) {ours:.3f} s, Triangle {tri:.3f} s: {ours / tri:.2f}x; "
+            f"target at most 1.0x: {verdict}\n{_phase_line(points)}")
 
 
 # --------------------------------------------------------------------------- structures
@@ -558,6 +634,8 @@ def main(argv=None) -> int:
                         help="seconds after which a dc or scipy child of --families is stopped")
     parser.add_argument("--growth", action="store_true",
                         help="rounds and flips of the vectorized build per adversarial family and --sizes")
+    parser.add_argument("--uniform", action="store_true",
+                        help="the default method against Triangle on --points uniform points (issue 19: <= 1.0x)")
     parser.add_argument("--family", default="uniform", help=argparse.SUPPRESS)
     parser.add_argument("--child", help=argparse.SUPPRESS)
     try:
@@ -579,6 +657,10 @@ def main(argv=None) -> int:
         print(table)
         print(f"(the table took {time.perf_counter() - start:.0f} s)")
         return 1 if (args.strict and not met) else 0
+    if args.uniform:
+        repeat = args.repeat if "--repeat" in (argv if argv is not None else sys.argv[1:]) else 2
+        print(uniform_table(args.points, repeat, args.seed))
+        return 0
     if args.vectorized or args.growth:
         try:
             sizes = [int(float(x)) for x in args.sizes.split(",")]
