@@ -64,7 +64,7 @@ def test_power_of_two_scaled_families_identical_to_dc(family):
 
 def _cut_perm(points, threaded_min):
     prep = prepare(points, "t")
-    mesh = dckernel.build_mesh(prep.ranked, quarter_turn_ranks(prep.ranked), threaded_min=threaded_min)
+    mesh = dckernel.build_mesh(prep.ranked, threaded_min=threaded_min)
     return mesh, dc.cut_order(len(prep.ranked), quarter_turn_ranks(prep.ranked).tolist())
 
 
@@ -78,19 +78,21 @@ def test_recursion_sets_are_dc_cut_order(family, n):
         assert mesh.perm.tolist() == want
 
 
-@settings(max_examples=60, deadline=None)
-@given(st.lists(st.integers(0, 10 ** 6), min_size=1, max_size=40, unique=True), st.data())
-def test_select_puts_the_smallest_keys_left(keys, data):
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.integers(0, 10 ** 6), min_size=1, max_size=40, unique=True), st.integers(0, 1), st.data())
+def test_select_puts_the_first_entries_left(keys, frame, data):
     lo = data.draw(st.integers(0, len(keys) - 1))
     hi = data.draw(st.integers(lo + 1, len(keys)))
     mid = data.draw(st.integers(lo, hi - 1)) if hi - lo > 1 else lo
-    key = np.asarray(keys, dtype=np.int64)
-    perm = np.random.default_rng(len(keys)).permutation(len(keys)).astype(np.int64)
+    # packed entries key << 32 | label: frame 0 orders by label, frame 1 by key
+    labels = np.random.default_rng(len(keys)).permutation(len(keys)).astype(np.int64)
+    perm = (np.asarray(keys, dtype=np.int64)[labels] << 32) | labels
     before = perm.copy()
-    _dckernels.select(perm, lo, hi, mid, key)
+    _dckernels.select(perm, lo, hi, mid, frame)
     assert perm[:lo].tolist() == before[:lo].tolist() and perm[hi:].tolist() == before[hi:].tolist()
     assert sorted(perm[lo:hi].tolist()) == sorted(before[lo:hi].tolist())
-    inside = sorted(before[lo:hi].tolist(), key=lambda r: keys[r])
+    order = (lambda v: v & 0xFFFFFFFF) if frame == 0 else (lambda v: v >> 32)
+    inside = sorted(before[lo:hi].tolist(), key=order)
     assert set(perm[lo:mid].tolist()) == set(inside[:mid - lo])
 
 
@@ -159,7 +161,7 @@ def test_bad_input_refused_like_dc(bad, message):
 
 def test_compiled_builder_needs_three_points():
     with pytest.raises(ValueError, match="three"):
-        dckernel.build(np.zeros((2, 2)), np.arange(2))
+        dckernel.build(np.zeros((2, 2)))
 
 
 def test_edges_are_reused_and_bounded():
@@ -167,7 +169,7 @@ def test_edges_are_reused_and_bounded():
     # so a build never holds more than 3n - 6 live edges and the arrays stay 6n long
     points = family_points("uniform", 3000, seed=8)
     prep = prepare(points, "t")
-    mesh = dckernel.build_mesh(prep.ranked, quarter_turn_ranks(prep.ranked), threaded_min=1 << 62)
+    mesh = dckernel.build_mesh(prep.ranked, threaded_min=1 << 62)
     live = int(np.count_nonzero(mesh.org >= 0)) // 2
     n = len(prep.ranked)
     tri = triangulate.delaunay(points, method="dc")

@@ -63,7 +63,7 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
         vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
         ranked, hull = incremental.extract(vert, twin, inf)
     elif method == "compiled":
-        ranked, hull = dckernel.build(prep.ranked, quarter_turn_ranks(prep.ranked))
+        ranked, hull = dckernel.build(prep.ranked)
     else:
         verts, twins, _ = vectorized.build(prep.ranked, seed=seed)
         ranked, hull = vectorized.extract(verts, twins)

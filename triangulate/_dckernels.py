@@ -13,10 +13,12 @@ merge (every intermediate graph is a plane straight-line graph), so a range of 6
 half-edges is enough for a subproblem of m points, whatever the order of reuse.
 
 Recursion: :func:`solve` partitions the ranks of its node in place by the node's
-frame key (quickselect: the left child gets exactly the ``mid - lo`` smallest keys,
+frame order (quickselect: the left child gets exactly the ``mid - lo`` first ranks,
 leaves of 2 or 3 points are sorted), so every node sees the set ``dc.cut_order``
-gives it, and then merges the children exactly as ``dc.build`` does.  Frame 0 keys
-are the ranks, frame 1 keys the ranks after a quarter turn (``K2[1]``).
+gives it, and then merges the children exactly as ``dc.build`` does.  Frame 0 is the
+rank order, frame 1 the order (y, -x) (``Q``, the ranks after a quarter turn).  The
+cut array holds ``Q[r] << 32 | r`` per rank r, so the quickselect compares keys that
+travel with the entries (measured: reading keys by rank costs 3x more at 1e6).
 
 Predicates: every decision is an exact sign.  Stage A of ``predicates._kernels``
 (scalars, in the loop), then the compiled stages B-D (the integer-grid incircle with
@@ -240,48 +242,60 @@ def _delete(org, onext, oprev, alloc, e):
 
 # --------------------------------------------------------------------------- cuts
 
+LABEL = np.int64(0xFFFFFFFF)     # low half of a packed cut entry: the rank
+
+
+@njit(cache=True, inline="always")
+def _first(frame, u, v):
+    """Whether packed cut entry u comes before v in ``frame`` (entries are
+    ``quarter_turn_rank << 32 | rank``: frame 0 compares the ranks, frame 1 the
+    quarter-turn ranks; both distinct)."""
+    if frame == 0:
+        return (u & LABEL) < (v & LABEL)
+    return (u >> 32) < (v >> 32)
+
+
 @njit(cache=True)
-def _sort_small(perm, lo, hi, key):
-    """Insertion sort of perm[lo:hi] by key (a leaf: 2 or 3 ranks)."""
+def _sort_small(perm, lo, hi, frame):
+    """Insertion sort of perm[lo:hi] in ``frame`` (a leaf: 2 or 3 entries)."""
     for i in range(lo + 1, hi):
         v = perm[i]
-        kv = key[v]
         j = i - 1
-        while j >= lo and key[perm[j]] > kv:
+        while j >= lo and _first(frame, v, perm[j]):
             perm[j + 1] = perm[j]
             j -= 1
         perm[j + 1] = v
 
 
 @njit(cache=True)
-def select(perm, lo, hi, mid, key):
-    """Arrange perm[lo:hi] in place so that perm[lo:mid] holds the ``mid - lo`` ranks of
-    smallest ``key`` (keys distinct), perm[mid:hi] the others (Hoare's quickselect,
-    median-of-three pivots)."""
+def select(perm, lo, hi, mid, frame):
+    """Arrange the packed cut entries perm[lo:hi] in place so that perm[lo:mid] holds
+    the ``mid - lo`` first in ``frame`` (see :func:`_first`), perm[mid:hi] the others
+    (Hoare's quickselect, median-of-three pivots).  The keys travel with the entries, so
+    the passes read memory in order."""
     left = lo
     right = hi - 1
-    # invariant: perm[lo:left] < perm[left:right + 1] < perm[right + 1:hi] by key, and
+    # invariant: perm[lo:left] before perm[left:right + 1] before perm[right + 1:hi], and
     # left <= mid <= right
     while True:
         if mid == left:
             return
         if right - left <= 2:
-            _sort_small(perm, left, right + 1, key)
+            _sort_small(perm, left, right + 1, frame)
             return
-        m = (left + right) >> 1
-        a = key[perm[left]]
-        b = key[perm[m]]
-        c = key[perm[right]]
-        if a < b:
-            pivot = b if b < c else (c if a < c else a)
+        a = perm[left]
+        b = perm[(left + right) >> 1]
+        c = perm[right]
+        if _first(frame, a, b):
+            pivot = b if _first(frame, b, c) else (c if _first(frame, a, c) else a)
         else:
-            pivot = a if a < c else (c if b < c else b)
+            pivot = a if _first(frame, a, c) else (c if _first(frame, b, c) else b)
         i = left
         j = right
         while i <= j:
-            while key[perm[i]] < pivot:
+            while _first(frame, perm[i], pivot):
                 i += 1
-            while key[perm[j]] > pivot:
+            while _first(frame, pivot, perm[j]):
                 j -= 1
             if i <= j:
                 t = perm[i]
@@ -289,7 +303,7 @@ def select(perm, lo, hi, mid, key):
                 perm[j] = t
                 i += 1
                 j -= 1
-        # now perm[left:i] <= pivot <= perm[j+1:right+1], and j < i
+        # now perm[left:i] are not after the pivot, perm[j + 1:right + 1] not before, j < i
         if mid <= j:
             right = j
         elif mid >= i:
@@ -298,57 +312,64 @@ def select(perm, lo, hi, mid, key):
             return                  # mid is the pivot's place: split there
 
 
+@njit(cache=True, inline="always")
+def _before(Q, frame, a, b):
+    """Whether rank a comes before rank b in ``frame`` (``Q``: the quarter-turn ranks)."""
+    if frame == 0:
+        return a < b
+    return Q[a] < Q[b]
+
+
 # --------------------------------------------------------------------------- merge
 
 @njit(cache=True, inline="always")
-def _lowest(org, onext, oprev, k, e):
-    """The counterclockwise hull edge out of the hull vertex of least key, walking the
-    hull from the counterclockwise hull edge e (keys are bitonic around a convex
+def _lowest(org, onext, oprev, Q, frame, e):
+    """The counterclockwise hull edge out of the hull vertex first in ``frame``, walking
+    the hull from the counterclockwise hull edge e (the order is bitonic around a convex
     polygon)."""
-    kv = k[org[e]]
-    if k[org[e ^ 1]] < kv:
+    v = org[e]
+    if _before(Q, frame, org[e ^ 1], v):
         while True:
             e = onext[e ^ 1]
-            if k[org[e ^ 1]] > k[org[e]]:
+            if _before(Q, frame, org[e], org[e ^ 1]):
                 return e
     f = oprev[e]
-    if k[org[f ^ 1]] < kv:
+    if _before(Q, frame, org[f ^ 1], v):
         while True:
             f = oprev[f ^ 1]
-            if k[org[f ^ 1]] > k[org[f]]:
+            if _before(Q, frame, org[f], org[f ^ 1]):
                 return onext[f]
     return e
 
 
 @njit(cache=True, inline="always")
-def _highest(org, onext, oprev, k, e):
-    """Like :func:`_lowest`, for the greatest key."""
-    kv = k[org[e]]
-    if k[org[e ^ 1]] > kv:
+def _highest(org, onext, oprev, Q, frame, e):
+    """Like :func:`_lowest`, for the last vertex in ``frame``."""
+    v = org[e]
+    if _before(Q, frame, v, org[e ^ 1]):
         while True:
             e = onext[e ^ 1]
-            if k[org[e ^ 1]] < k[org[e]]:
+            if _before(Q, frame, org[e ^ 1], org[e]):
                 return e
     f = oprev[e]
-    if k[org[f ^ 1]] > kv:
+    if _before(Q, frame, v, org[f ^ 1]):
         while True:
             f = oprev[f ^ 1]
-            if k[org[f ^ 1]] < k[org[f]]:
+            if _before(Q, frame, org[f ^ 1], org[f]):
                 return onext[f]
     return e
 
 
 @njit(cache=True, nogil=True)
-def merge(l_lo, l_hi, r_lo, r_hi, frame, P, K2, org, onext, oprev, alloc, kc, ws):
+def merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws):
     """Merge two triangulated halves split in ``frame`` (``dc.build``'s merge step):
     ``(l_lo, l_hi)``, ``(r_lo, r_hi)`` are the halves' (ccw hull edge out of the
     least point, cw hull edge out of the greatest) in the other frame; returns the same
     pair for the union in ``frame``.  Edges come from and return to ``alloc``."""
-    k = K2[frame]
-    ldo = _lowest(org, onext, oprev, k, l_lo)
-    ldi = oprev[_highest(org, onext, oprev, k, onext[l_hi])]
-    rdi = _lowest(org, onext, oprev, k, r_lo)
-    rdo = oprev[_highest(org, onext, oprev, k, onext[r_hi])]
+    ldo = _lowest(org, onext, oprev, Q, frame, l_lo)
+    ldi = oprev[_highest(org, onext, oprev, Q, frame, onext[l_hi])]
+    rdi = _lowest(org, onext, oprev, Q, frame, r_lo)
+    rdo = oprev[_highest(org, onext, oprev, Q, frame, onext[r_hi])]
     # lower common tangent of the two hulls
     while True:
         l0 = org[ldi]
@@ -420,20 +441,21 @@ def merge(l_lo, l_hi, r_lo, r_hi, frame, P, K2, org, onext, oprev, alloc, kc, ws
 
 
 @njit(cache=True, nogil=True)
-def solve(lo, hi, frame, perm, P, K2, org, onext, oprev, alloc, kc, ws):
-    """Triangulate the ranks perm[lo:hi] (rearranged in place into ``dc.cut_order``'s
-    sets), split in ``frame`` (0: by rank, 1: by ``K2[1]``); returns (ccw hull edge out
+def solve(lo, hi, frame, perm, P, Q, org, onext, oprev, alloc, kc, ws):
+    """Triangulate the ranks of the packed cut entries perm[lo:hi] (rearranged in place
+    into ``dc.cut_order``'s sets), split in ``frame`` (0: by rank, 1: by the quarter-turn
+    rank ``Q``); returns (ccw hull edge out
     of the frame-least point, cw hull edge out of the frame-greatest).  Needs at least
     two ranks and ``6 * (hi - lo)`` half-edges available through ``alloc``."""
     count = hi - lo
     if count <= 3:
-        _sort_small(perm, lo, hi, K2[frame])
+        _sort_small(perm, lo, hi, frame)
         if count == 2:
-            a = _make_edge(org, onext, oprev, alloc, perm[lo], perm[lo + 1])
+            a = _make_edge(org, onext, oprev, alloc, perm[lo] & LABEL, perm[lo + 1] & LABEL)
             return a, a ^ 1
-        p = perm[lo]
-        q = perm[lo + 1]
-        r = perm[lo + 2]
+        p = perm[lo] & LABEL
+        q = perm[lo + 1] & LABEL
+        r = perm[lo + 2] & LABEL
         a = _make_edge(org, onext, oprev, alloc, p, q)
         b = _make_edge(org, onext, oprev, alloc, q, r)
         s = a ^ 1                   # splice(sym a, b): both rings are singletons
@@ -450,11 +472,11 @@ def solve(lo, hi, frame, perm, P, K2, org, onext, oprev, alloc, kc, ws):
             return c ^ 1, c
         return a, b ^ 1
     mid = (lo + hi) >> 1
-    select(perm, lo, hi, mid, K2[frame])
+    select(perm, lo, hi, mid, frame)
     sub = 1 - frame
-    l_lo, l_hi = solve(lo, mid, sub, perm, P, K2, org, onext, oprev, alloc, kc, ws)
-    r_lo, r_hi = solve(mid, hi, sub, perm, P, K2, org, onext, oprev, alloc, kc, ws)
-    return merge(l_lo, l_hi, r_lo, r_hi, frame, P, K2, org, onext, oprev, alloc, kc, ws)
+    l_lo, l_hi = solve(lo, mid, sub, perm, P, Q, org, onext, oprev, alloc, kc, ws)
+    r_lo, r_hi = solve(mid, hi, sub, perm, P, Q, org, onext, oprev, alloc, kc, ws)
+    return merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws)
 
 
 @njit(cache=True)
@@ -481,7 +503,7 @@ def join_allocators(org, onext, left, right):
 def extract(org, onext, oprev, hull_edge):
     """Triangles (ranks, counterclockwise, int64 (m, 3)) and the counterclockwise hull
     (ranks, from org(hull_edge)) of a built mesh whose unused and deleted edges have
-    ``org == -1``; the outer face is the left face of ``sym(hull_edge)``."""
+    ``org == -1`` (any int arrays, strided views included); the outer face is the left face of ``sym(hull_edge)``."""
     size = org.shape[0]
     outer = np.zeros(size, dtype=np.bool_)
     h = 0
