@@ -175,3 +175,25 @@ def test_edges_are_reused_and_bounded():
     tri = triangulate.delaunay(points, method="dc")
     assert live == len(tri.triangles) + n - 1           # Euler: E = F + V - 1 (F finite faces)
     assert len(mesh.org) == 6 * n
+
+
+def test_auto_default_picks_compiled_from_the_threshold_on():
+    from triangulate._api import AUTO_COMPILED_MIN
+    rng = np.random.default_rng(5)
+    small = rng.random((AUTO_COMPILED_MIN - 1, 2))
+    # duplicates do not count: one short of the threshold in distinct points
+    assert triangulate.delaunay(np.concatenate([small, small[:5]])).method == "dc"
+    big = np.concatenate([small, [[2.0, 2.0]]])
+    tri = triangulate.delaunay(big)
+    assert tri.method == "compiled"
+    assert np.array_equal(tri.triangles, triangulate.delaunay(big, method="dc").triangles)
+
+
+@pytest.mark.parametrize("direction", [(1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (3.0, -7.0)])
+def test_collinear_sets_give_the_degenerate_result(direction):
+    # collinear input is told apart after the build (no triangles): the result must be
+    # dc's, the points in order along the line, in one thread and in two
+    t = np.random.default_rng(4).permutation(np.arange(-500, 500, dtype=np.float64))
+    points = np.column_stack([t * direction[0], t * direction[1]])
+    tri = same_as_dc(np.concatenate([points, points[:7]]))
+    assert len(tri.triangles) == 0 and len(tri.hull) == len(points)

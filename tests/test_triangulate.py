@@ -12,7 +12,7 @@ import triangulate
 from triangulate_helpers import (brute_force_delaunay, check_triangulation, coordinate_triangles, hull_runs,
                                  integer_grid, pythagorean_circle, rotated_grid, rounded_circle, ulp_cluster)
 
-METHODS = ["dc", "incremental", "vectorized"]
+METHODS = ["dc", "incremental", "vectorized", "compiled"]
 
 
 def shuffled_equal(points, seed=0, method="dc", other="incremental"):

@@ -329,18 +329,6 @@ def test_build_statistics_count_rounds_and_flips():
     assert stats["rounds"] >= math.ceil(math.log(2000, 4)) and stats["flips"] > 0
 
 
-def test_auto_default_picks_vectorized_from_the_threshold_on():
-    from triangulate._api import AUTO_VECTORIZED_MIN
-    rng = np.random.default_rng(5)
-    small = rng.random((AUTO_VECTORIZED_MIN - 1, 2))
-    # duplicates do not count: one short of the threshold in distinct points
-    assert triangulate.delaunay(np.concatenate([small, small[:5]])).method == "dc"
-    big = np.concatenate([small, [[2.0, 2.0]]])
-    tri = triangulate.delaunay(big)
-    assert tri.method == "vectorized"
-    assert np.array_equal(tri.triangles, triangulate.delaunay(big, method="dc").triangles)
-
-
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 40), st.integers(0, 40)), max_size=200),
        st.randoms(use_true_random=False), st.sampled_from([1, 1 << 15]))

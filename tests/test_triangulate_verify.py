@@ -25,7 +25,7 @@ FAMILIES = {
 }
 
 
-@pytest.mark.parametrize("method", ["dc", "incremental", "vectorized"])
+@pytest.mark.parametrize("method", ["dc", "incremental", "vectorized", "compiled"])
 @pytest.mark.parametrize("name", sorted(FAMILIES))
 def test_verifier_accepts(name, method):
     tri = triangulate.delaunay(FAMILIES[name], method=method)

@@ -9,7 +9,8 @@ from ._common import Triangulation, all_collinear, canonical_triangles, degenera
     rotate_hull
 
 METHODS = ("dc", "incremental", "vectorized", "compiled")
-AUTO_VECTORIZED_MIN = 4096   # distinct points from which "auto" picks "vectorized" (measured faster than dc)
+AUTO_VECTORIZED_MIN = 4096   # distinct points from which constrained()'s "auto" picks "vectorized"
+AUTO_COMPILED_MIN = 64       # distinct points from which delaunay()'s "auto" picks "compiled"
 
 
 def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
@@ -21,12 +22,16 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
     volume; see :mod:`triangulate.delaunay3d`), the default method standing for
     the one 3-D method.
     ``method``: ``"dc"`` (Guibas-Stolfi divide and conquer on a quad-edge
-    structure, alternating cuts), ``"incremental"`` (randomized insertion with
-    flips) or ``"vectorized"`` (parallel insertion and flipping in rounds over
-    numpy arrays).  All return the same triangulation.  ``"auto"`` (the default)
-    picks ``"vectorized"`` from ``AUTO_VECTORIZED_MIN`` distinct points on, where
-    it is the faster (``benchmarks/bench_triangulate.py --vectorized``), else
-    ``"dc"``; ``Triangulation.method`` names the one used.
+    structure, alternating cuts: the reference), ``"compiled"`` (the same algorithm
+    in numba kernels, the root's halves in two threads from
+    ``dckernel.THREADED_MIN`` points; ``triangulate.dckernel``), ``"incremental"``
+    (randomized insertion with flips) or ``"vectorized"`` (parallel insertion and
+    flipping in rounds over numpy arrays).  All return the same triangulation.
+    ``"auto"`` (the default) picks ``"compiled"`` from ``AUTO_COMPILED_MIN``
+    distinct points on, the fastest there at every size measured
+    (``benchmarks/bench_triangulate.py --families``), else ``"dc"`` (below it dc
+    takes under 2 ms, less than loading the compiled kernels, about 0.4 s once per
+    process); ``Triangulation.method`` names the one used.
     ``seed``: only changes the incremental and vectorized methods' insertion order, never the result.
 
     Every decision is an exact predicate sign.  Cocircular ties are broken by a
@@ -52,7 +57,14 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
                          f"{', '.join(repr(m) for m in ('auto',) + METHODS)}, got {method!r}")
     prep = prepare(points, "delaunay")
     if method == "auto":
-        method = "vectorized" if len(prep.ranked) >= AUTO_VECTORIZED_MIN else "dc"
+        method = "compiled" if len(prep.ranked) >= AUTO_COMPILED_MIN else "dc"
+    if method == "compiled" and len(prep.ranked) >= 3:
+        # collinear input builds a chain without triangles: told apart after the build
+        # (the exact test of all_collinear costs 3% of a build at 1e6 points)
+        ranked, hull = dckernel.build(prep.ranked)
+        if len(ranked) == 0:
+            return degenerate_result(prep, method)
+        return _result(prep, ranked, hull, method)
     if all_collinear(prep.ranked[:, 0], prep.ranked[:, 1]):
         return degenerate_result(prep, method)
     if method == "dc":
@@ -62,11 +74,14 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
     elif method == "incremental":
         vert, twin, inf = incremental.build(prep.xs, prep.ys, seed=seed)
         ranked, hull = incremental.extract(vert, twin, inf)
-    elif method == "compiled":
-        ranked, hull = dckernel.build(prep.ranked)
     else:
         verts, twins, _ = vectorized.build(prep.ranked, seed=seed)
         ranked, hull = vectorized.extract(verts, twins)
+    return _result(prep, ranked, hull, method)
+
+
+def _result(prep, ranked, hull, method: str) -> Triangulation:
+    """The Triangulation of rank triangles and a counterclockwise rank hull (any start)."""
     triangles = canonical_triangles(ranked, prep.original)
     hull = prep.original[np.asarray(rotate_hull(hull), dtype=np.int64)]
     return Triangulation(prep.points, triangles, hull, prep.duplicates, method)

@@ -68,7 +68,7 @@ def prepare(points, function: str) -> Prepared:
         return Prepared(arr, np.zeros((0, 2)), np.zeros(0, dtype=np.int64), {})
     # Stable: equal points keep increasing input indices, so a group's first is its smallest.
     order = lexicographic_order(arr)
-    ranked = arr[order]
+    ranked = arr.take(order, axis=0)     # the rows' gather, 3-7x faster than arr[order] at 1e6
     same = np.zeros(n, dtype=bool)
     same[1:] = (ranked[1:, 0] == ranked[:-1, 0]) & (ranked[1:, 1] == ranked[:-1, 1])
     duplicates = {}

@@ -38,7 +38,8 @@ def register(subparsers) -> None:
     p.add_argument("--poly", metavar="FILE", help="a PSLG to triangulate (.poly, .edg or .node)")
     p.add_argument("-o", "--output", metavar="OUTPUT", help="file to write (required with INPUT)")
     p.add_argument("--method", choices=METHODS, default="dc",
-                   help="dc: divide and conquer (default); incremental: insertion with flips; "
+                   help="dc: divide and conquer (default); compiled: the same, compiled, on two "
+                        "cores (the fastest); incremental: insertion with flips; "
                         "vectorized: rounds over arrays (for 3-D points: auto, incremental3d, "
                         "vectorized3d; with --poly: the point set's builder)")
     p.add_argument("--domain", choices=DOMAINS, default="segments",
@@ -141,7 +142,8 @@ def _run_3d(args, suffix) -> int:
     """Tetrahedralize 3-D points (``triangulate.delaunay`` on (n, 3)) and write them."""
     points = pointio3d.read_points3(args.input)
     # the 2-D choices name their 3-D counterparts: dc (the default) -> auto
-    method = {"dc": "auto", "incremental": "incremental3d", "vectorized": "vectorized3d"}[args.method]
+    method = {"dc": "auto", "compiled": "auto", "incremental": "incremental3d",
+              "vectorized": "vectorized3d"}[args.method]
     tet = delaunay(points, method=method)
     try:
         written = _write_mesh(args.output, suffix, tet, tet.simplices, "tetrahedra", args.input)

@@ -41,8 +41,9 @@ THREADED_MIN = 1 << 15     # distinct points from which the root's halves run in
 
 
 def build(ranked: np.ndarray, *, threaded_min: int | None = None):
-    """Triangulate distinct points in lexicographic order (float64 (n, 2), n >= 3; all
-    collinear gives no triangles and the hull along the line and back).  ``threaded_min``: the size from which the root's halves
+    """Triangulate distinct points in lexicographic order (float64 (n, 2), n >= 3; for
+    collinear points: no triangles, and the "hull" is the chain there and back, which
+    callers replace by the points in order).  ``threaded_min``: the size from which the root's halves
     run in two threads (default ``THREADED_MIN``; tests force the split at small n).
 
     Returns ``(triangles, hull)``: int64 (m, 3) rank triangles, counterclockwise, and
