@@ -32,7 +32,8 @@ through ``numba.objmode`` with the exact Python predicates (``predicates.orient2
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, objmode
+from numba import carray, njit, objmode, types
+from numba.extending import intrinsic
 
 import predicates
 from predicates._kernels import (FREE_BOUND, FREE_LIFTS, GUARD1, GUARD2, IC_A, IC_HIGH, IC_LOW, O2_A, O2_B, O2_C,
@@ -320,6 +321,28 @@ def _before(Q, frame, a, b):
     return Q[a] < Q[b]
 
 
+# --------------------------------------------------------------------------- borrowed arrays
+
+@intrinsic
+def _pointer(typingctx, address, like):
+    """The integer ``address`` as a pointer to ``like``'s dtype."""
+    pointer_type = types.CPointer(like.dtype)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(pointer_type))
+
+    return pointer_type(address, like), codegen
+
+
+@njit(cache=True, inline="always")
+def _borrow(a):
+    """A view of the C-contiguous array ``a`` without a reference count (its memory
+    stays owned by ``a``, which the caller keeps alive).  Why: every array that passes
+    through a helper or a call in the merge loop was increfed and decrefed, atomically,
+    at each step; perf measured 44-56% of a build in NRT_incref/NRT_decref."""
+    return carray(_pointer(a.ctypes.data, a), a.shape)
+
+
 # --------------------------------------------------------------------------- merge
 
 @njit(cache=True, inline="always")
@@ -361,7 +384,7 @@ def _highest(org, onext, oprev, Q, frame, e):
 
 
 @njit(cache=True, nogil=True)
-def merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws):
+def _merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws):
     """Merge two triangulated halves split in ``frame`` (``dc.build``'s merge step):
     ``(l_lo, l_hi)``, ``(r_lo, r_hi)`` are the halves' (ccw hull edge out of the
     least point, cw hull edge out of the greatest) in the other frame; returns the same
@@ -441,7 +464,7 @@ def merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws)
 
 
 @njit(cache=True, nogil=True)
-def solve(lo, hi, frame, perm, P, Q, org, onext, oprev, alloc, kc, ws):
+def _solve(lo, hi, frame, perm, P, Q, org, onext, oprev, alloc, kc, ws):
     """Triangulate the ranks of the packed cut entries perm[lo:hi] (rearranged in place
     into ``dc.cut_order``'s sets), split in ``frame`` (0: by rank, 1: by the quarter-turn
     rank ``Q``); returns (ccw hull edge out
@@ -474,9 +497,28 @@ def solve(lo, hi, frame, perm, P, Q, org, onext, oprev, alloc, kc, ws):
     mid = (lo + hi) >> 1
     select(perm, lo, hi, mid, frame)
     sub = 1 - frame
-    l_lo, l_hi = solve(lo, mid, sub, perm, P, Q, org, onext, oprev, alloc, kc, ws)
-    r_lo, r_hi = solve(mid, hi, sub, perm, P, Q, org, onext, oprev, alloc, kc, ws)
-    return merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws)
+    l_lo, l_hi = _solve(lo, mid, sub, perm, P, Q, org, onext, oprev, alloc, kc, ws)
+    r_lo, r_hi = _solve(mid, hi, sub, perm, P, Q, org, onext, oprev, alloc, kc, ws)
+    return _merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws)
+
+
+@njit(cache=True, nogil=True)
+def merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws):
+    """Merge two triangulated halves split in ``frame`` (:func:`_merge`, on borrowed
+    views of the arrays, all C-contiguous)."""
+    return _merge(l_lo, l_hi, r_lo, r_hi, frame, _borrow(P), _borrow(Q), _borrow(org), _borrow(onext),
+                  _borrow(oprev), _borrow(alloc), _borrow(kc), _borrow(ws))
+
+
+@njit(cache=True, nogil=True)
+def solve(lo, hi, frame, perm, P, Q, org, onext, oprev, alloc, kc, ws):
+    """Triangulate the ranks of perm[lo:hi] (:func:`_solve`, on borrowed views of the
+    arrays, all C-contiguous): ``perm`` the packed cut entries, ``P`` the points
+    (float64 (n, 2)), ``Q`` their quarter-turn ranks, ``org``/``onext``/``oprev`` int32
+    half-edge arrays, ``alloc`` the allocator state, ``kc``
+    ``predicates._kernels.constants()``, ``ws`` a workspace of this thread's own."""
+    return _solve(lo, hi, frame, _borrow(perm), _borrow(P), _borrow(Q), _borrow(org), _borrow(onext),
+                  _borrow(oprev), _borrow(alloc), _borrow(kc), _borrow(ws))
 
 
 @njit(cache=True)

@@ -80,11 +80,9 @@ def build_mesh(ranked: np.ndarray, *, threaded_min: int | None = None) -> Mesh:
     size = 6 * n
     if size >= 2 ** 31:
         raise ValueError(f"dckernel.build(): {n} points need more than 2**31 half-edges")
-    # one record per half-edge, (org, onext, oprev) side by side: a step touches one
-    # cache line (measured 1.6x faster than three arrays at 1e6 points)
-    edges = np.empty((size, 3), dtype=np.int32)
-    edges[:, 0] = -1
-    org, onext, oprev = edges[:, 0], edges[:, 1], edges[:, 2]
+    org = np.full(size, -1, dtype=np.int32)
+    onext = np.empty(size, dtype=np.int32)
+    oprev = np.empty(size, dtype=np.int32)
     kc = constants()
     limit = THREADED_MIN if threaded_min is None else threaded_min
     if n >= max(limit, 8):
