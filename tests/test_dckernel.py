@@ -197,3 +197,28 @@ def test_collinear_sets_give_the_degenerate_result(direction):
     points = np.column_stack([t * direction[0], t * direction[1]])
     tri = same_as_dc(np.concatenate([points, points[:7]]))
     assert len(tri.triangles) == 0 and len(tri.hull) == len(points)
+
+
+def test_duplicates_mapping_equals_the_dict_from_brute_force():
+    # Triangulation.duplicates is built lazily (a read-only Mapping over two arrays);
+    # it must equal, both ways round, the {dropped: kept} dict computed here by hand
+    rng = np.random.default_rng(6)
+    base = rng.random((50, 2))
+    points = base[rng.integers(0, 50, 400)]
+    want = {}
+    first = {}
+    for i, p in enumerate(map(tuple, points.tolist())):
+        if p in first:
+            want[i] = first[p]
+        else:
+            first[p] = i
+    tri = triangulate.delaunay(points)
+    got = tri.duplicates
+    assert len(got) == len(want) and bool(got)
+    assert got == want and want == got and dict(got) == want
+    assert sorted(got.items()) == sorted(want.items()) and got.get(-1, "no") == "no"
+    assert all(got[k] == v for k, v in want.items()) and set(got) == set(want)
+    assert repr(got) == repr(dict(got)) and got != {**want, -1: 0}
+    with pytest.raises(TypeError):
+        got[0] = 1                                   # read-only
+    assert triangulate.delaunay(base).duplicates == {}

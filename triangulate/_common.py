@@ -9,6 +9,7 @@ depends only on the points' coordinates, never on the input order.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -31,13 +32,14 @@ class Prepared:
     scalar triangulators want them, the vectorized one does not).
     ``original``: int64 array, ``original[r]`` is the input index of the point of rank r
     (the smallest input index among its exact duplicates).
-    ``duplicates``: ``{dropped_input_index: kept_input_index}``.
+    ``duplicates``: ``{dropped_input_index: kept_input_index}`` (a dict, or an equal
+    read-only :class:`DuplicateMap`).
     """
 
     points: np.ndarray
     ranked: np.ndarray
     original: np.ndarray
-    duplicates: dict = field(default_factory=dict)
+    duplicates: Mapping = field(default_factory=dict)
 
     @cached_property
     def xs(self) -> list:
@@ -75,11 +77,40 @@ def prepare(points, function: str) -> Prepared:
     if same.any():
         group_start = np.maximum.accumulate(np.where(same, 0, np.arange(n)))
         dropped = np.flatnonzero(same)
-        duplicates = dict(zip(order[dropped].tolist(), order[group_start[dropped]].tolist()))
+        duplicates = DuplicateMap(order[dropped], order[group_start[dropped]])
     keep = ~same
     distinct = ranked[keep] if len(duplicates) else ranked
     distinct.setflags(write=False)
     return Prepared(arr, distinct, order[keep], duplicates)
+
+
+class DuplicateMap(Mapping):
+    """``{dropped_input_index: kept_input_index}`` as a read-only mapping over two int64
+    arrays, the Python dict built only on first lookup or iteration: building it cost a
+    third of a 1e5-point build with 99% duplicates.  ``len`` and truth need no dict;
+    equality with a dict (either side) is the dict's."""
+
+    def __init__(self, dropped: np.ndarray, kept: np.ndarray):
+        self._dropped = dropped
+        self._kept = kept
+        self._table = None
+
+    def _dict(self) -> dict:
+        if self._table is None:
+            self._table = dict(zip(self._dropped.tolist(), self._kept.tolist()))
+        return self._table
+
+    def __getitem__(self, key):
+        return self._dict()[key]
+
+    def __iter__(self):
+        return iter(self._dict())
+
+    def __len__(self) -> int:
+        return len(self._dropped)
+
+    def __repr__(self) -> str:
+        return repr(self._dict())
 
 
 def lexicographic_order(arr: np.ndarray) -> np.ndarray:
@@ -246,14 +277,15 @@ class Triangulation:
     collinear input, the distinct points in lexicographic order (along the line).
     ``duplicates``: ``{dropped_index: kept_index}`` for exact duplicate points
     (the kept index is the smallest of its group); dropped points appear in no
-    triangle and not in the hull.
+    triangle and not in the hull.  A read-only mapping equal to that dict (a dict, or
+    a :class:`DuplicateMap` that builds the dict on first lookup).
     ``method``: the algorithm that built it.
     """
 
     points: np.ndarray
     triangles: np.ndarray
     hull: np.ndarray
-    duplicates: dict
+    duplicates: Mapping
     method: str
 
     @property
