@@ -502,20 +502,23 @@ def families_table(sizes, repeat, seed, limit) -> tuple[str, bool]:
 
 
 def _phase_line(points) -> str:
-    """Seconds of each phase of one default build of ``points``: prepare, quarter-turn
-    ranks, the kernel, canonical output."""
-    from triangulate import _api, _common, dckernel
+    """Seconds of each phase of one default build of ``points``: prepare, the compiled
+    build (quarter-turn ranks, kernel, extraction), canonical output."""
+    from triangulate import _common, dckernel
     start = time.perf_counter()
     prep = _common.prepare(points, "delaunay")
-    t_prep = time.perf_counter()
-    keys = _api.quarter_turn_ranks(prep.ranked)
-    t_keys = time.perf_counter()
-    ranked, hull = dckernel.build(prep.ranked, keys)
-    t_build = time.perf_counter()
+    t_prep = time.perf_counter() - start
+    start = time.perf_counter()
+    dckernel.quarter_turn_ranks(prep.ranked)
+    t_keys = time.perf_counter() - start
+    start = time.perf_counter()
+    ranked, _ = dckernel.build(prep.ranked)
+    t_build = time.perf_counter() - start
+    start = time.perf_counter()
     _common.canonical_triangles(ranked, prep.original)
-    t_out = time.perf_counter()
-    return (f"  prepare {t_prep - start:.3f} s, quarter-turn ranks {t_keys - t_prep:.3f} s, "
-            f"compiled build and extraction {t_build - t_keys:.3f} s, canonical triangles {t_out - t_build:.3f} s")
+    t_out = time.perf_counter() - start
+    return (f"  prepare {t_prep:.3f} s, compiled build {t_build:.3f} s (of which quarter-turn ranks "
+            f"{t_keys:.3f} s), canonical triangles {t_out:.3f} s")
 
 
 def uniform_table(n, repeat, seed) -> str:

@@ -11,7 +11,6 @@ from hypothesis import given, settings, strategies as st
 
 import triangulate
 from triangulate import _dckernels, dc, dckernel
-from triangulate._api import quarter_turn_ranks
 from triangulate._common import prepare
 from triangulate_families import FAMILIES, family_points
 from triangulate_helpers import pythagorean_circle
@@ -65,7 +64,11 @@ def test_power_of_two_scaled_families_identical_to_dc(family):
 def _cut_perm(points, threaded_min):
     prep = prepare(points, "t")
     mesh = dckernel.build_mesh(prep.ranked, threaded_min=threaded_min)
-    return mesh, dc.cut_order(len(prep.ranked), quarter_turn_ranks(prep.ranked).tolist())
+    keys = dckernel.quarter_turn_ranks(prep.ranked)
+    by_lexsort = np.empty(len(keys), dtype=np.int64)        # the definition, independently
+    by_lexsort[np.lexsort((-prep.ranked[:, 0], prep.ranked[:, 1]))] = np.arange(len(keys))
+    assert np.array_equal(keys, by_lexsort)
+    return mesh, dc.cut_order(len(prep.ranked), keys.tolist())
 
 
 @pytest.mark.parametrize("family", ["uniform", "grid", "parabola", "two lines", "circle+interior"])

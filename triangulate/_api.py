@@ -68,7 +68,7 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
     if all_collinear(prep.ranked[:, 0], prep.ranked[:, 1]):
         return degenerate_result(prep, method)
     if method == "dc":
-        frame_keys = quarter_turn_ranks(prep.ranked).tolist()
+        frame_keys = dckernel.quarter_turn_ranks(prep.ranked).tolist()
         mesh, hull_edge = dc.build(prep.xs, prep.ys, frame_keys)
         ranked, hull = dc.extract(mesh, hull_edge)
     elif method == "incremental":
@@ -95,17 +95,9 @@ def _is_3d(points) -> bool:
     return len(shape) == 2 and shape[1] == 3
 
 
-def quarter_turn_ranks(ranked: np.ndarray) -> np.ndarray:
-    """Rank (int64) of each of the distinct, lexicographically sorted points ``ranked``
-    in the order (y, -x): lexicographic order after a quarter turn (x, y) -> (y, -x),
-    the frame of the divide and conquer's horizontal cuts."""
-    order = np.lexsort((-ranked[:, 0], ranked[:, 1]))
-    ranks = np.empty(len(order), dtype=np.int64)
-    ranks[order] = np.arange(len(order))
-    return ranks
-
-
 def _quarter_turn_ranks(xs: list, ys: list) -> list:
-    """:func:`quarter_turn_ranks` of coordinate lists, as a list (``dc.build``'s input)."""
-    return quarter_turn_ranks(np.column_stack([np.asarray(xs, dtype=np.float64),
+    """Rank of each point in the order (y, -x): lexicographic order after a quarter turn
+    (x, y) -> (y, -x), the frame of the divide and conquer's horizontal cuts (a list:
+    ``dc.build``'s input; :func:`dckernel.quarter_turn_ranks` of coordinate lists)."""
+    return dckernel.quarter_turn_ranks(np.column_stack([np.asarray(xs, dtype=np.float64),
                                                np.asarray(ys, dtype=np.float64)])).tolist()

@@ -142,9 +142,9 @@ def in_range_scaling(points: np.ndarray) -> np.ndarray:
 
 def quarter_turn_ranks(ranked: np.ndarray) -> np.ndarray:
     """The rank (int64) of each distinct point in the order (y, -x), the lexicographic
-    order after the quarter turn (x, y) -> (y, -x) (``dc``'s horizontal cuts); the same
-    as ``_api.quarter_turn_ranks``, 4x faster at 1e6 points (``lexicographic_order``:
-    one quicksort, ties sorted again)."""
+    order after the quarter turn (x, y) -> (y, -x) (``dc``'s horizontal cuts): the order
+    of ``np.lexsort((-x, y))``, 4x faster at 1e6 points (``lexicographic_order``: one
+    quicksort, ties sorted again).  ``ranked``: float64 (n, 2), distinct points."""
     order = lexicographic_order(np.column_stack([ranked[:, 1], -ranked[:, 0]]))
     ranks = np.empty(len(order), dtype=np.int64)
     ranks[order] = np.arange(len(order), dtype=np.int64)
