@@ -225,3 +225,15 @@ def test_duplicates_mapping_equals_the_dict_from_brute_force():
     with pytest.raises(TypeError):
         got[0] = 1                                   # read-only
     assert triangulate.delaunay(base).duplicates == {}
+
+
+@pytest.mark.parametrize("family", ["uniform", "grid", "circle", "99% duplicates", "parabola"])
+def test_canonical_extraction_equals_canonical_triangles(family):
+    # the compiled result is built in canonical order (no sort): it must equal
+    # _common.canonical_triangles of the plain rank triangles
+    from triangulate._common import canonical_triangles
+    points = family_points(family, 3000, seed=9)
+    prep = prepare(points, "t")
+    ranked, hull = dckernel.build(prep.ranked)
+    tri, hull2 = dckernel.build(prep.ranked, original=prep.original, n_input=len(points))
+    assert np.array_equal(tri, canonical_triangles(ranked, prep.original)) and hull == hull2

@@ -40,19 +40,28 @@ __all__ = ["build", "build_mesh", "in_range_scaling", "Mesh", "THREADED_MIN"]
 THREADED_MIN = 1 << 15     # distinct points from which the root's halves run in two threads
 
 
-def build(ranked: np.ndarray, *, threaded_min: int | None = None):
+def build(ranked: np.ndarray, *, threaded_min: int | None = None, original: np.ndarray | None = None,
+          n_input: int | None = None):
     """Triangulate distinct points in lexicographic order (float64 (n, 2), n >= 3; for
     collinear points: no triangles, and the "hull" is the chain there and back, which
-    callers replace by the points in order).  ``threaded_min``: the size from which the root's halves
-    run in two threads (default ``THREADED_MIN``; tests force the split at small n).
+    callers replace by the points in order).  ``threaded_min``: the size from which the
+    root's halves run in two threads (default ``THREADED_MIN``; tests force the split
+    at small n).
 
     Returns ``(triangles, hull)``: int64 (m, 3) rank triangles, counterclockwise, and
     the counterclockwise hull as a list of ranks (collinear boundary points included),
-    as ``dc.extract`` gives them up to the order of rows and the hull's start.
+    as ``dc.extract`` gives them up to the order of rows and the hull's start.  With
+    ``original`` (int64, the input index of each rank) and ``n_input`` (the number of
+    input points), the triangles come as ``_common.canonical_triangles(triangles,
+    original)`` would make them, built in that order (no sort).
     Raises ``ValueError`` for fewer than three points.
     """
     mesh = build_mesh(ranked, threaded_min=threaded_min)
-    triangles, hull = K.extract(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge)
+    if original is None:
+        triangles, hull = K.extract(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge)
+    else:
+        triangles, hull = K.extract_canonical(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge,
+                                              np.ascontiguousarray(original, dtype=np.int64), int(n_input))
     return triangles, hull.tolist()
 
 
