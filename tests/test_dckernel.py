@@ -227,13 +227,19 @@ def test_duplicates_mapping_equals_the_dict_from_brute_force():
     assert triangulate.delaunay(base).duplicates == {}
 
 
-@pytest.mark.parametrize("family", ["uniform", "grid", "circle", "99% duplicates", "parabola"])
-def test_canonical_extraction_equals_canonical_triangles(family):
-    # the compiled result is built in canonical order (no sort): it must equal
-    # _common.canonical_triangles of the plain rank triangles
-    from triangulate._common import canonical_triangles
-    points = family_points(family, 3000, seed=9)
-    prep = prepare(points, "t")
-    ranked, hull = dckernel.build(prep.ranked)
-    tri, hull2 = dckernel.build(prep.ranked, original=prep.original, n_input=len(points))
-    assert np.array_equal(tri, canonical_triangles(ranked, prep.original)) and hull == hull2
+def test_canonical_triangles_of_a_high_degree_vertex():
+    # the spiral's centre has thousands of triangles at one vertex: the compiled
+    # canonical sort takes those rows by argsort, not insertion; both must give the
+    # numpy lexsort order
+    from triangulate._common import COMPILED_CANONICAL_MIN, canonical_triangles
+    rng = np.random.default_rng(3)
+    m = COMPILED_CANONICAL_MIN + 5000
+    tri = np.column_stack([np.zeros(m, dtype=np.int64), rng.permutation(m) + 1, rng.permutation(m) + m + 1])
+    tri[::7, 0] = rng.integers(1, 2 * m, len(tri[::7]))
+    original = np.arange(3 * m, dtype=np.int64)          # vertex 0 leads about 6/7 of the rows
+    got = canonical_triangles(tri, original)
+    rot = original[tri]
+    shift = np.argmin(rot, axis=1)
+    rot = rot[np.arange(m)[:, None], (shift[:, None] + np.arange(3)) % 3]
+    want = rot[np.lexsort((rot[:, 2], rot[:, 1], rot[:, 0]))]
+    assert np.array_equal(got, want)

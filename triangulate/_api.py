@@ -61,11 +61,10 @@ def delaunay(points, method: str = "auto", *, seed: int = 0) -> Triangulation:
     if method == "compiled" and len(prep.ranked) >= 3:
         # collinear input builds a chain without triangles: told apart after the build
         # (the exact test of all_collinear costs 3% of a build at 1e6 points)
-        triangles, hull = dckernel.build(prep.ranked, original=prep.original, n_input=len(prep.points))
-        if len(triangles) == 0:
+        ranked, hull = dckernel.build(prep.ranked)
+        if len(ranked) == 0:
             return degenerate_result(prep, method)
-        hull = prep.original[np.asarray(rotate_hull(hull), dtype=np.int64)]
-        return Triangulation(prep.points, triangles, hull, prep.duplicates, method)
+        return _result(prep, ranked, hull, method)
     if all_collinear(prep.ranked[:, 0], prep.ranked[:, 1]):
         return degenerate_result(prep, method)
     if method == "dc":

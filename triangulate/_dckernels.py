@@ -596,59 +596,6 @@ def extract(org, onext, oprev, hull_edge):
     return tri, hull
 
 
-@njit(cache=True, nogil=True)
-def extract_canonical(org, onext, oprev, hull_edge, original, n_input):
-    """The triangles of a built mesh (see :func:`extract`) in ``canonical_triangles``'
-    form, without its sort: input indices (``original[rank]``, ranks of all n points
-    used), each row rotated to start at its smallest index and the rows sorted.  Why no
-    sort: the vertices are visited in input order, each emits the triangles around it of
-    which it is the smallest index, and a visit's few rows are sorted in place.  Returns
-    (triangles int64 (m, 3), counterclockwise hull of ranks)."""
-    size = org.shape[0]
-    n = original.shape[0]
-    outer, hull = _outer_face(org, oprev, hull_edge)
-    out_edge = np.empty(n, dtype=np.int64)
-    for e in range(size):
-        v = org[e]
-        if v >= 0:
-            out_edge[v] = e
-    rank_of = np.full(n_input, -1, dtype=np.int64)
-    for r in range(n):
-        rank_of[original[r]] = r
-    # every rank is a vertex and the outer face has h half-edges: 2n - h - 2 triangles
-    tri = np.empty((max(2 * n - hull.shape[0] - 2, 0), 3), dtype=np.int64)
-    k = 0
-    for i in range(n_input):
-        r = rank_of[i]
-        if r < 0:
-            continue
-        first = k
-        e0 = out_edge[r]
-        e = e0
-        while True:
-            if not outer[e]:
-                f = oprev[e ^ 1]                       # lnext(e): the face left of e
-                b = original[org[f]]
-                c = original[org[oprev[f ^ 1]]]
-                if i < b and i < c:
-                    j = k                             # insert (b, c) in order
-                    while j > first and (tri[j - 1, 1] > b or (tri[j - 1, 1] == b and tri[j - 1, 2] > c)):
-                        tri[j, 1] = tri[j - 1, 1]
-                        tri[j, 2] = tri[j - 1, 2]
-                        j -= 1
-                    tri[j, 1] = b
-                    tri[j, 2] = c
-                    tri[k, 0] = i
-                    k += 1
-            e = onext[e]
-            if e == e0:
-                break
-    if k != tri.shape[0]:
-        raise RuntimeError("triangulate: the compiled mesh is not a triangulation; this is a bug, "
-                           "please report it with the input")
-    return tri, hull
-
-
 # numba checks only this file's stamp; what the kernels took from these modules is
 # compiled into them too (predicates.jitcache).
 from predicates.jitcache import drop_stale_kernels  # noqa: E402

@@ -40,8 +40,7 @@ __all__ = ["build", "build_mesh", "in_range_scaling", "Mesh", "THREADED_MIN"]
 THREADED_MIN = 1 << 15     # distinct points from which the root's halves run in two threads
 
 
-def build(ranked: np.ndarray, *, threaded_min: int | None = None, original: np.ndarray | None = None,
-          n_input: int | None = None):
+def build(ranked: np.ndarray, *, threaded_min: int | None = None):
     """Triangulate distinct points in lexicographic order (float64 (n, 2), n >= 3; for
     collinear points: no triangles, and the "hull" is the chain there and back, which
     callers replace by the points in order).  ``threaded_min``: the size from which the
@@ -50,18 +49,11 @@ def build(ranked: np.ndarray, *, threaded_min: int | None = None, original: np.n
 
     Returns ``(triangles, hull)``: int64 (m, 3) rank triangles, counterclockwise, and
     the counterclockwise hull as a list of ranks (collinear boundary points included),
-    as ``dc.extract`` gives them up to the order of rows and the hull's start.  With
-    ``original`` (int64, the input index of each rank) and ``n_input`` (the number of
-    input points), the triangles come as ``_common.canonical_triangles(triangles,
-    original)`` would make them, built in that order (no sort).
+    as ``dc.extract`` gives them up to the order of rows and the hull's start.
     Raises ``ValueError`` for fewer than three points.
     """
     mesh = build_mesh(ranked, threaded_min=threaded_min)
-    if original is None:
-        triangles, hull = K.extract(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge)
-    else:
-        triangles, hull = K.extract_canonical(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge,
-                                              np.ascontiguousarray(original, dtype=np.int64), int(n_input))
+    triangles, hull = K.extract(mesh.org, mesh.onext, mesh.oprev, mesh.hull_edge)
     return triangles, hull.tolist()
 
 
