@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import triangulate
+from predicates import bounds
 from triangulate import _dckernels, dc, dckernel
 from triangulate._common import prepare
 from triangulate_families import FAMILIES, family_points
@@ -124,15 +125,30 @@ def test_three_and_four_points(points):
     same_as_dc(np.asarray(points, dtype=np.float64))
 
 
-def test_wide_exponents_take_the_exact_seam_and_agree_with_dc():
+def test_wide_exponents_take_the_compiled_wide_stages_and_agree_with_dc():
     # exponents from -1074 to 1000 in one set: no power of two brings it into the
-    # compiled stages' range, so rows go through the objmode seam of both predicates
+    # compiled stages' range, so rows of both predicates go through the seam to
+    # predicates._widekernels (a seam answering +1 always, or dropping the cofactor
+    # on a zero, fails here)
     points = np.concatenate([family_points("mixed exponents", 60, seed=3),
                              np.array([[2.0 ** -1074, 0.0], [0.0, 2.0 ** 1000], [2.0 ** 1000, 2.0 ** 1000]])])
     assert dckernel.in_range_scaling(points) is points
-    before = list(_dckernels.SEAM_CALLS)
+    low, high = bounds.INCIRCLE_RANGE
+    magnitude = np.abs(points[points != 0])
+    assert (magnitude < 2.0 ** low).any() and (magnitude >= 2.0 ** high).any()
     tri = same_as_dc(points)
-    assert _dckernels.SEAM_CALLS[0] > before[0] and _dckernels.SEAM_CALLS[1] > before[1]
+    assert verify.check(tri.points, tri.triangles).ok
+
+
+def test_cocircular_ties_out_of_range_take_the_cofactor_through_the_seam():
+    # a rounded-free cocircular set (Pythagorean points) scaled far out of range with
+    # a tiny cluster at its centre, so no single power of two brings it into range:
+    # exact InCircle zeros decided by the wide stages, broken by the perturbation
+    circle = pythagorean_circle() * 2.0 ** 900
+    centre = np.array([[0.0, 0.0], [2.0 ** -1000, 0.0], [0.0, 2.0 ** -1000]])
+    points = np.concatenate([circle, centre])
+    assert dckernel.in_range_scaling(points) is points
+    tri = same_as_dc(points)
     assert verify.check(tri.points, tri.triangles).ok
 
 

@@ -24,60 +24,41 @@ Predicates: every decision is an exact sign.  Stage A of ``predicates._kernels``
 (scalars, in the loop), then the compiled stages B-D (the integer-grid incircle with
 scalars first), then, for rows outside their exponent range, ONE function per
 predicate, :func:`_orient_undecided` and :func:`_incircle_undecided`, which answer
-through ``numba.objmode`` with the exact Python predicates (``predicates.orient2d``,
-``_common.incircle_sign``).  Labels are ranks, so the symbolic perturbation of
+with the compiled wide-exponent stages of ``predicates._widekernels`` (exact for every
+finite double; an exact InCircle zero then takes the perturbation's cofactor).  Labels are ranks, so the symbolic perturbation of
 ``_common.incircle_sign`` (the highest rank lifted most) is read off the labels.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import carray, njit, objmode, types
+from numba import carray, njit, types
 from numba.extending import intrinsic
 
-import predicates
 from predicates._kernels import (FREE_BOUND, FREE_LIFTS, GUARD1, GUARD2, IC_A, IC_HIGH, IC_LOW, O2_A, O2_B, O2_C,
                                  O2_HIGH, O2_LOW, RESULT, SPLITTER, UNDECIDED, incircle_adapt, incircle_small,
                                  incircle_stage_a, orient2d_adapt, orient2d_bc, orient2d_stage_a)
-
-from ._common import incircle_sign
+from predicates._widekernels import incircle_wide, orient2d_wide
 
 UNKNOWN = UNDECIDED
 
 
 # --------------------------------------------------------------------------- the exact seam
 
-SEAM_CALLS = [0, 0]     # rows answered through the seam: orient2d, incircle (tests read it)
-
-
-def _python_orient(ax, ay, bx, by, cx, cy) -> int:
-    SEAM_CALLS[0] += 1
-    value = predicates.orient2d(ax, ay, bx, by, cx, cy)
-    return 1 if value > 0 else (-1 if value < 0 else 0)
-
-
-def _python_incircle(a, b, c, d, ax, ay, bx, by, cx, cy, dx, dy) -> int:
-    SEAM_CALLS[1] += 1
-    # the ranks index the coordinates, so the perturbation sees the true ranks
-    return incircle_sign(a, b, c, d, {a: ax, b: bx, c: cx, d: dx}, {a: ay, b: by, c: cy, d: dy})
-
-
 @njit(cache=True)
 def _orient_undecided(ax, ay, bx, by, cx, cy):
     """The exact orient2d sign of a row the compiled stages leave UNKNOWN (a coordinate
-    outside ``bounds.ORIENT2D_RANGE``): through the exact Python predicate."""
-    with objmode(s="int64"):
-        s = _python_orient(ax, ay, bx, by, cx, cy)
-    return s
+    outside ``bounds.ORIENT2D_RANGE``): the wide-exponent stages of
+    ``predicates._widekernels`` (exact for every finite double, scalars only)."""
+    return orient2d_wide(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True)
-def _incircle_undecided(a, b, c, d, ax, ay, bx, by, cx, cy, dx, dy):
-    """The perturbed InCircle sign of ranks a, b, c, d ((a, b, c) counterclockwise) for
-    a row the compiled stages leave UNKNOWN: through ``_common.incircle_sign``."""
-    with objmode(s="int64"):
-        s = _python_incircle(a, b, c, d, ax, ay, bx, by, cx, cy, dx, dy)
-    return s
+def _incircle_undecided(ax, ay, bx, by, cx, cy, dx, dy):
+    """The exact (unperturbed) InCircle sign of a row the compiled stages leave UNKNOWN:
+    the wide-exponent stages of ``predicates._widekernels``; the caller breaks a zero
+    with the perturbation's cofactor."""
+    return incircle_wide(ax, ay, bx, by, cx, cy, dx, dy)
 
 
 # --------------------------------------------------------------------------- predicates
@@ -143,7 +124,7 @@ def _incircle_rest(P, a, b, c, d, kc, ws):
     dy = P[d, 1]
     s = incircle_adapt(ax, ay, bx, by, cx, cy, dx, dy, kc, ws)
     if s == UNKNOWN:
-        return _incircle_undecided(a, b, c, d, ax, ay, bx, by, cx, cy, dx, dy)
+        s = _incircle_undecided(ax, ay, bx, by, cx, cy, dx, dy)
     if s == 0:
         return _cofactor_sign(P, a, b, c, d, kc, ws)
     return s
@@ -600,4 +581,4 @@ def extract(org, onext, oprev, hull_edge):
 # compiled into them too (predicates.jitcache).
 from predicates.jitcache import drop_stale_kernels  # noqa: E402
 
-drop_stale_kernels(globals(), ("predicates._kernels", "predicates.bounds", "triangulate._common"))
+drop_stale_kernels(globals(), ("predicates._kernels", "predicates._widekernels", "predicates.bounds"))
