@@ -46,7 +46,7 @@ __all__ = [
     "make_ccw", "normalize_output", "InProcessRunner", "ChildRunner", "make_runner", "run_target",
 ]
 
-TARGET_NAMES = ("dc", "incremental", "vectorized", "naive", "scipy", "scipy-qj", "triangle", "mpl",
+TARGET_NAMES = ("dc", "compiled", "incremental", "vectorized", "naive", "scipy", "scipy-qj", "triangle", "mpl",
                 "shapely", "dylaunator", "cgal")
 TARGET_ERRORS = ("crash", "exception", "timeout", "output")
 
@@ -72,6 +72,9 @@ _BUILTIN = {
     "dc": TargetSpec("dc", True, False,
                      'import triangulate\ntriangles = triangulate.delaunay(points, method="dc").triangles',
                      ("triangulate",)),
+    "compiled": TargetSpec("compiled", True, False,
+                           'import triangulate\ntriangles = triangulate.delaunay(points, method="compiled").triangles',
+                           ("triangulate",)),
     "incremental": TargetSpec("incremental", True, False,
                               'import triangulate\n'
                               'triangles = triangulate.delaunay(points, method="incremental").triangles',
@@ -165,7 +168,7 @@ def resolve_target(name: str) -> TargetSpec:
 
 def call_target(name: str, points: np.ndarray):
     """Run target ``name`` on ``points`` in this process and return its raw triangles (no adapter)."""
-    if name in ("dc", "incremental", "vectorized"):
+    if name in ("dc", "compiled", "incremental", "vectorized"):
         import triangulate
         return triangulate.delaunay(points, method=name).triangles
     if name == "naive":

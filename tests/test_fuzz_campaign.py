@@ -56,7 +56,7 @@ def replay_status(directory, **kwargs):
     return C.replay(directory, out=io.StringIO(), **kwargs)
 
 
-@pytest.mark.parametrize("target", ["dc", "incremental", "vectorized"])
+@pytest.mark.parametrize("target", ["dc", "compiled", "incremental", "vectorized"])
 def test_smoke_our_triangulators_have_no_failures(target, tmp_path):
     result = C.run_campaign(_quiet(target=target, corpus=tmp_path, cases=75, seed=11, points=30),
                             out=io.StringIO())

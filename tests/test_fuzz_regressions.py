@@ -56,7 +56,7 @@ def test_recorded_failure_still_reproduces(path, data, runners):
         assert verify.check(pts, data["triangles"]).failed_checks == data["checks"]
 
 
-@pytest.mark.parametrize("target", ["dc", "incremental", "vectorized"])
+@pytest.mark.parametrize("target", ["dc", "compiled", "incremental", "vectorized"])
 def test_our_triangulators_pass_on_every_corpus_point_set(target, runners):
     runner = runners(target)
     for path, data in ENTRIES:

@@ -13,7 +13,7 @@ allocators.  The merge only reads the halves' meshes, so the result is the
 single-threaded one.
 
 Scaling: the compiled stages are exact while every nonzero |coordinate| lies in
-``bounds.INCIRCLE_RANGE``; rows outside it take the slow exact seam.  When a whole
+``bounds.INCIRCLE_RANGE``; rows outside it take the wide-exponent seam (slower per row).  When a whole
 point set lies outside but its exponents span less than that range (subnormal or
 near-overflow inputs), :func:`in_range_scaling` multiplies every coordinate by one
 power of two, checked exact (it is undone bit for bit).  orient2d and incircle are
