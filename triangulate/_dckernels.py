@@ -364,18 +364,34 @@ def _highest(org, onext, oprev, Q, frame, e):
     return e
 
 
+@njit(cache=True)
+def _over_budget():
+    raise RuntimeError("triangulate: the divide and conquer's merge went over its step budget, which exact "
+                       "predicates never reach (a predicate gave inconsistent signs); this is a bug, please "
+                       "report it with the input")
+
+
 @njit(cache=True, nogil=True)
 def _merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws):
     """Merge two triangulated halves split in ``frame`` (``dc.build``'s merge step):
     ``(l_lo, l_hi)``, ``(r_lo, r_hi)`` are the halves' (ccw hull edge out of the
     least point, cw hull edge out of the greatest) in the other frame; returns the same
-    pair for the union in ``frame``.  Edges come from and return to ``alloc``."""
+    pair for the union in ``frame``.  Edges come from and return to ``alloc``.
+
+    Step budget: a merge of m points takes at most m tangent steps, 3m zip steps (one
+    cross edge each) and 3m deletions (edges of the halves), and m <= len(org) / 6; so
+    ``4 * len(org)`` steps are never reached with exact predicates, and going over is a
+    RuntimeError naming the bug instead of an endless loop."""
+    budget = 4 * org.shape[0] + 16
     ldo = _lowest(org, onext, oprev, Q, frame, l_lo)
     ldi = oprev[_highest(org, onext, oprev, Q, frame, onext[l_hi])]
     rdi = _lowest(org, onext, oprev, Q, frame, r_lo)
     rdo = oprev[_highest(org, onext, oprev, Q, frame, onext[r_hi])]
     # lower common tangent of the two hulls
     while True:
+        budget -= 1
+        if budget < 0:
+            _over_budget()
         l0 = org[ldi]
         r0 = org[rdi]
         if _orient(P, r0, l0, org[ldi ^ 1], kc, ws) > 0:
@@ -392,6 +408,9 @@ def _merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws
         rdo = basel
     # zip upwards
     while True:
+        budget -= 1
+        if budget < 0:
+            _over_budget()
         bo = org[basel]
         bd = org[basel ^ 1]
         lcand = onext[basel ^ 1]
@@ -405,6 +424,9 @@ def _merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws
                     break
                 if _incircle(P, bd, bo, c, d, kc, ws) <= 0:     # d not inside circle(bd, bo, c)
                     break
+                budget -= 1
+                if budget < 0:
+                    _over_budget()
                 _delete(org, onext, oprev, alloc, lcand)
                 lcand = nxt
                 c = d
@@ -423,6 +445,9 @@ def _merge(l_lo, l_hi, r_lo, r_hi, frame, P, Q, org, onext, oprev, alloc, kc, ws
                     break
                 if _incircle(P, bd, bo, c2, d, kc, ws) <= 0:
                     break
+                budget -= 1
+                if budget < 0:
+                    _over_budget()
                 _delete(org, onext, oprev, alloc, rcand)
                 rcand = nxt
                 c2 = d

@@ -24,7 +24,7 @@ from pathlib import Path
 __all__ = ["Mutation", "AREAS", "ROOT", "load", "problems", "apply"]
 
 ROOT = Path(__file__).resolve().parents[2]   # the checkout: tests/source_mutations/ is two levels down
-AREAS = ("gate", "inputs", "verify", "widekernels")   # modules of this package with a MUTATIONS tuple
+AREAS = ("gate", "inputs", "verify", "widekernels", "dckernels")   # modules of this package with a MUTATIONS tuple
 
 
 @dataclass(frozen=True)
