@@ -331,15 +331,22 @@ def _lowest(org, onext, oprev, Q, frame, e):
     """The counterclockwise hull edge out of the hull vertex first in ``frame``, walking
     the hull from the counterclockwise hull edge e (the order is bitonic around a convex
     polygon)."""
+    steps = org.shape[0] + 16     # a hull has fewer edges than the arrays have half-edges
     v = org[e]
     if _before(Q, frame, org[e ^ 1], v):
         while True:
+            steps -= 1
+            if steps < 0:
+                _over_budget()
             e = onext[e ^ 1]
             if _before(Q, frame, org[e], org[e ^ 1]):
                 return e
     f = oprev[e]
     if _before(Q, frame, org[f ^ 1], v):
         while True:
+            steps -= 1
+            if steps < 0:
+                _over_budget()
             f = oprev[f ^ 1]
             if _before(Q, frame, org[f], org[f ^ 1]):
                 return onext[f]
@@ -349,15 +356,22 @@ def _lowest(org, onext, oprev, Q, frame, e):
 @njit(cache=True, inline="always")
 def _highest(org, onext, oprev, Q, frame, e):
     """Like :func:`_lowest`, for the last vertex in ``frame``."""
+    steps = org.shape[0] + 16     # a hull has fewer edges than the arrays have half-edges
     v = org[e]
     if _before(Q, frame, v, org[e ^ 1]):
         while True:
+            steps -= 1
+            if steps < 0:
+                _over_budget()
             e = onext[e ^ 1]
             if _before(Q, frame, org[e ^ 1], org[e]):
                 return e
     f = oprev[e]
     if _before(Q, frame, v, org[f ^ 1]):
         while True:
+            steps -= 1
+            if steps < 0:
+                _over_budget()
             f = oprev[f ^ 1]
             if _before(Q, frame, org[f ^ 1], org[f]):
                 return onext[f]
@@ -366,7 +380,7 @@ def _highest(org, onext, oprev, Q, frame, e):
 
 @njit(cache=True)
 def _over_budget():
-    raise RuntimeError("triangulate: the divide and conquer's merge went over its step budget, which exact "
+    raise RuntimeError("triangulate: the divide and conquer's merge or hull walk went over its step budget, which exact "
                        "predicates never reach (a predicate gave inconsistent signs); this is a bug, please "
                        "report it with the input")
 
